@@ -1,0 +1,38 @@
+# tireopt — two entry points: `make demo` (set up + run the main job) and `make test` (set up + all tests).
+PYTHON ?= python3
+VENV   ?= .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+OUT    ?= out/demo
+
+.PHONY: demo test lint bench docs clean venv
+
+venv: $(STAMP)
+
+$(STAMP): pyproject.toml
+	@$(PYTHON) -m venv $(VENV) || { echo "python3 -m venv failed: on Debian run 'apt-get install -y python3-venv'"; exit 1; }
+	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet -e '.[test]'
+	@touch $(STAMP)
+
+## demo: read a shared tire, print its characteristic values, write curve plots and a CSV to $(OUT)
+demo: $(STAMP)
+	$(BIN)/tireopt demo --out $(OUT)
+
+## test: lint + the whole test suite
+test: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+	$(BIN)/pytest -q
+
+lint: $(STAMP)
+	$(BIN)/ruff check . && $(BIN)/ruff format --check .
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/bench_tire.py
+
+docs: $(STAMP)
+	$(BIN)/python -m sim.tire.docgen docs/tire.md docs/img
+
+clean:
+	rm -rf $(VENV) out .pytest_cache .ruff_cache *.egg-info
