@@ -28,47 +28,58 @@ tires or points.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, fields
 
 import numpy as np
 
+from sim.tire import mf_index
+from sim.tire.mf_kernel import COEFFICIENT_FLAGS, INPUT_FLAGS, N_OUT, mf_batch
 from sim.tire.parameters import MFParameterBatch
 
-#: Singularity guard of MFeval (eq. 4.E6a): epsilon = 1e-6 for every eps term.
-EPS = 1e-6
 
-#: Input limits of the .tir file, in the order they are checked.
-INPUT_LIMITS = (
-    ("alpha", "ALPMIN", "ALPMAX"),
-    ("gamma", "CAMMIN", "CAMMAX"),
-    ("Fz", None, "FZMAX"),
-    ("P", "PRESMIN", "PRESMAX"),
-    ("kappa", "KPUMIN", "KPUMAX"),
-)
-
-
-@dataclass
 class LimitReport:
     """What the model changed in its inputs or coefficients, per tire.
 
-    Every entry is an integer array of shape ``(B,)``: how many evaluation
-    points of that tire were affected. Nothing is saturated silently: callers
-    inspect :meth:`any` / :meth:`messages` (the CLI prints them).
+    :attr:`inputs` and :attr:`coefficients` map a limit name to an integer
+    array of shape ``(B,)``: how many evaluation points of that tire were
+    affected. Nothing is saturated silently: callers inspect :meth:`any` /
+    :meth:`messages` (the CLI prints them). Counts are computed on first access
+    from the per-point bit flags of the kernel.
 
     Keys of ``inputs``: ``ALPMIN``, ``ALPMAX``, ``CAMMIN``, ``CAMMAX``,
-    ``FZMAX``, ``FZMIN`` (load below FZMIN: the moments use FZMIN, forces use
-    the load itself, as MFeval), ``PRESMIN``, ``PRESMAX``, ``KPUMIN``,
-    ``KPUMAX``, ``VXLOW`` (low-speed mode active), ``FZ_NEGATIVE`` (negative
-    load set to 0). Keys of ``coefficients``: ``Ex``, ``Ey``, ``Et``, ``Exa``,
-    ``Eyk`` -- curvature factors above 1 that were clamped to 1.
+    ``FZMAX``, ``FZMIN`` (load below FZMIN: the moments and the vertical model
+    use FZMIN, the forces use the load itself, as MFeval), ``PRESMIN``,
+    ``PRESMAX``, ``KPUMIN``, ``KPUMAX``, ``VXLOW`` (low-speed mode active),
+    ``FZ_NEGATIVE`` (negative load set to 0). Keys of ``coefficients``:
+    ``Ex``, ``Ey``, ``Et``, ``Exa``, ``Eyk`` -- curvature factors above 1 that
+    were clamped to 1 (MFeval's limit check).
     """
 
-    inputs: dict[str, np.ndarray] = field(default_factory=dict)
-    coefficients: dict[str, np.ndarray] = field(default_factory=dict)
+    def __init__(self, flags: np.ndarray) -> None:
+        #: int64 bit flags per point, shape ``(B, *S)``.
+        self.flags = flags
+        self._counts: dict[str, dict[str, np.ndarray]] | None = None
+
+    def _all_counts(self) -> dict[str, dict[str, np.ndarray]]:
+        if self._counts is None:
+            f = self.flags.reshape(self.flags.shape[0], -1)
+            self._counts = {
+                kind: {k: np.count_nonzero(f & bit, axis=1) for k, bit in table.items()}
+                for kind, table in (("inputs", INPUT_FLAGS), ("coefficients", COEFFICIENT_FLAGS))
+            }
+        return self._counts
+
+    @property
+    def inputs(self) -> dict[str, np.ndarray]:
+        return self._all_counts()["inputs"]
+
+    @property
+    def coefficients(self) -> dict[str, np.ndarray]:
+        return self._all_counts()["coefficients"]
 
     def any(self) -> bool:
         """True if any input was saturated or any coefficient clamped."""
-        return any(int(v.sum()) for v in (*self.inputs.values(), *self.coefficients.values()))
+        return bool(np.any(self.flags))
 
     def messages(self) -> list[str]:
         """Human-readable lines, one per active limit, with the affected point count."""
@@ -136,274 +147,40 @@ class MFOutputs:
         }
 
 
-class _Params:
-    """Parameter accessor reshaping ``(B,)`` arrays to ``(B, 1, ..., 1)`` on first use."""
-
-    __slots__ = ("_batch", "_cache", "_shape")
-
-    def __init__(self, batch: MFParameterBatch, ndim: int) -> None:
-        self._batch = batch
-        self._cache: dict[str, np.ndarray] = {}
-        self._shape = (batch.size,) + (1,) * (ndim - 1)
-
-    def __getattr__(self, name: str) -> np.ndarray:
-        cache = self._cache
-        try:
-            return cache[name]
-        except KeyError:
-            try:
-                v = self._batch.values[name].reshape(self._shape)
-            except KeyError:
-                raise KeyError(f"MF parameter {name!r} is missing from the parameter set") from None
-            cache[name] = v
-            return v
-
-
-def _sign1(x: np.ndarray) -> np.ndarray:
-    """sign(x) with sign(0) = +1 (MFeval's singularity convention)."""
-    return np.where(x < 0, -1.0, 1.0)
-
-
-def _cos_atan(x: np.ndarray) -> np.ndarray:
-    """cos(atan(x)) = 1/sqrt(1 + x^2)."""
-    return 1.0 / np.sqrt(1.0 + x * x)
-
-
-def _per_tire(mask: np.ndarray, b: int) -> np.ndarray:
-    """Count True entries per tire of a ``(B, *S)`` (or broadcastable) mask."""
-    m = np.asarray(mask)
-    if m.ndim == 0:
-        return np.full(b, int(m))
-    m = np.broadcast_to(m, (b,) + m.shape[1:]) if m.shape[0] == 1 else m
-    return m.reshape(b, -1).sum(axis=1)
-
-
-def _mf_curve(B, C, D, E, x):
-    """Generic Magic Formula D sin(C atan(Bx - E(Bx - atan Bx))) [book eq. 4.49]."""
-    Bx = B * x
-    return D * np.sin(C * np.arctan(Bx - E * (Bx - np.arctan(Bx))))
-
-
-def _clamp_e(E: np.ndarray, name: str, report: LimitReport, b: int) -> np.ndarray:
-    over = E > 1.0
-    report.coefficients[name] = _per_tire(over, b)
-    return np.where(over, 1.0, E)
-
-
-# ---------------------------------------------------------------------------- inputs
 @dataclass
-class _Inputs:
-    """Post-processed inputs (MFeval ``parseInputs``) for one evaluation."""
+class ModelInputs:
+    """Inputs as the model used them (after limits and the low-speed model), ``(B, *S)``.
 
-    Fz: np.ndarray  # clamped to FZMAX, >= 0
-    Fz_floor: np.ndarray  # Fz raised to FZMIN (MFeval Fz_lowLimit: vertical model)
-    Fz_low: np.ndarray  # Fz_floor, but 0 where Fz <= 0 (aligning torque)
-    uFz: np.ndarray  # unlimited load (negative set to 0)
-    kappa: np.ndarray  # low-speed reduced and clamped slip
-    ukappa: np.ndarray  # slip as given
+    ``Fz`` load clamped to FZMAX; ``Fz_floor`` raised to FZMIN (vertical model);
+    ``uFz`` load as given (negative -> 0); ``kappa``/``alpha``/``gamma``/``P``
+    after saturation; ``ukappa`` and ``Vx`` as given.
+    """
+
+    Fz: np.ndarray
+    Fz_floor: np.ndarray
+    uFz: np.ndarray
+    kappa: np.ndarray
+    ukappa: np.ndarray
     alpha: np.ndarray
     gamma: np.ndarray
-    Vcx: np.ndarray  # speed as given (never altered)
-    p: np.ndarray
-    low_speed: np.ndarray | bool
-    r_smooth: np.ndarray | float  # 1 - W(Vx) in the low-speed band, 1 elsewhere
+    Vx: np.ndarray
+    P: np.ndarray
 
 
-def _prepare_inputs(
-    P: _Params, b: int, Fz, kappa, alpha, gamma, Vx, p, limits: bool, report: LimitReport
-) -> _Inputs:
-    Fz_neg = Fz < 0
-    report.inputs["FZ_NEGATIVE"] = _per_tire(Fz_neg, b)
-    Fz = np.where(Fz_neg, 0.0, Fz)
-    uFz, ukappa = Fz, kappa
-    if not limits:
-        return _Inputs(Fz, Fz, Fz, uFz, kappa, ukappa, alpha, gamma, Vx, p, False, 1.0)
-
-    VXLOW = P.VXLOW
-    absV = np.abs(Vx)
-    low = absV <= VXLOW
-    report.inputs["VXLOW"] = _per_tire(low, b)
-    if np.any(low):
-        r_smooth = np.where(low, 1.0 - 0.5 * (1.0 + np.cos(np.pi * Vx / VXLOW)), 1.0)
-        r_lin = np.where(low, absV / VXLOW, 1.0)
-        kappa = kappa * r_lin
-    else:
-        r_smooth = 1.0
-    speed_sum = absV + np.abs(np.tan(alpha) * Vx)
-    low_alpha = speed_sum < VXLOW
-    if np.any(low_alpha):
-        alpha = np.where(low_alpha, alpha * speed_sum / VXLOW, alpha)
-
-    clamped: dict[str, np.ndarray] = {}
-    values = {"alpha": alpha, "gamma": gamma, "Fz": Fz, "P": p, "kappa": kappa}
-    for name, lo_key, hi_key in INPUT_LIMITS:
-        x = values[name]
-        if lo_key is not None:
-            lo = getattr(P, lo_key)
-            m = x < lo
-            report.inputs[lo_key] = _per_tire(m, b)
-            x = np.where(m, lo, x)
-        hi = getattr(P, hi_key)
-        m = x > hi
-        report.inputs[hi_key] = _per_tire(m, b)
-        clamped[name] = np.where(m, hi, x)
-
-    Fz = clamped["Fz"]
-    below = Fz < P.FZMIN
-    report.inputs["FZMIN"] = _per_tire(below & (Fz > 0), b)
-    Fz_floor = np.where(below, P.FZMIN, Fz)
-    return _Inputs(
-        Fz=Fz,
-        Fz_floor=Fz_floor,
-        Fz_low=np.where(Fz <= 0, 0.0, Fz_floor),
-        uFz=uFz,
-        kappa=clamped["kappa"],
-        ukappa=ukappa,
-        alpha=clamped["alpha"],
-        gamma=clamped["gamma"],
-        Vcx=Vx,
-        p=clamped["P"],
-        low_speed=low,
-        r_smooth=r_smooth,
-    )
+def _broadcast_inputs(b: int, arrays: list[np.ndarray]) -> tuple[tuple[int, ...], list]:
+    ndim = max(1, *(a.ndim for a in arrays))
+    out = []
+    for a in arrays:
+        a = a.reshape((1,) * (ndim - a.ndim) + a.shape) if a.ndim < ndim else a
+        if a.shape[0] not in (1, b):
+            raise ValueError(
+                f"input leading axis {a.shape[0]} does not match the {b} parameter sets"
+            )
+        out.append(a)
+    shape = np.broadcast_shapes((b,) + (1,) * (ndim - 1), *(a.shape for a in out))
+    return shape, out
 
 
-# ---------------------------------------------------------------------------- pure slip
-def _fx0(P: _Params, x: _Inputs, dfz, dpi, report: LimitReport, b: int):
-    """Pure longitudinal force Fx0 [book 4.E9-4.E18]; returns (Fx0, mux, Kxk)."""
-    Fz, kappa = x.Fz, x.kappa
-    Cx = P.PCX1 * P.LCX
-    mux = (P.PDX1 + P.PDX2 * dfz) * (1 + P.PPX3 * dpi + P.PPX4 * dpi**2)
-    mux = mux * (1 - P.PDX3 * x.gamma**2) * P.LMUX
-    mux = np.where(Fz == 0, 0.0, mux)
-    Dx = mux * Fz
-    Kxk = Fz * (P.PKX1 + P.PKX2 * dfz) * np.exp(P.PKX3 * dfz) * (1 + P.PPX1 * dpi + P.PPX2 * dpi**2)
-    Kxk = Kxk * P.LKX
-    Bx = Kxk / (Cx * Dx + EPS * _sign1(Dx))
-    SHx = (P.PHX1 + P.PHX2 * dfz) * P.LHX * x.r_smooth
-    SVx = Fz * (P.PVX1 + P.PVX2 * dfz) * P.LVX * P.LMUX * x.r_smooth
-    kx = kappa + SHx
-    Ex = (P.PEX1 + P.PEX2 * dfz + P.PEX3 * dfz**2) * (1 - P.PEX4 * np.sign(kx)) * P.LEX
-    Ex = _clamp_e(Ex, "Ex", report, b)
-    Fx0 = _mf_curve(Bx, Cx, Dx, Ex, kx) + SVx
-    Fx0 = np.where(x.Vcx < 0, -Fx0, Fx0)
-    return Fx0, mux, Kxk
-
-
-def _fy0(P: _Params, x: _Inputs, gamma, dfz, dpi, fz0p, fitted_52: bool, report, b, tag="Ey"):
-    """Pure lateral force Fy0 [book 4.E19-4.E30] at camber ``gamma``.
-
-    Returns (Fy0, muy, Kya, SHy, SVy, By, Cy).
-    """
-    Fz = x.Fz
-    Kya = P.PKY1 * fz0p * (1 + P.PPY1 * dpi) * (1 - P.PKY3 * np.abs(gamma))
-    Kya = Kya * np.sin(
-        P.PKY4 * np.arctan((Fz / fz0p) / ((P.PKY2 + P.PKY5 * gamma**2) * (1 + P.PPY2 * dpi)))
-    )
-    Kya = Kya * P.LKY
-    SVyg = Fz * (P.PVY3 + P.PVY4 * dfz) * gamma * P.LKYC * P.LMUY
-    if fitted_52:
-        SHy = (P.PHY1 + P.PHY2 * dfz) * P.LHY + P.PHY3 * gamma * P.LKYC
-    else:
-        Kyg0 = Fz * (P.PKY6 + P.PKY7 * dfz) * (1 + P.PPY5 * dpi) * P.LKYC
-        SHy = (P.PHY1 + P.PHY2 * dfz) * P.LHY + (Kyg0 * gamma - SVyg) / (Kya + EPS * _sign1(Kya))
-    SVy = Fz * (P.PVY1 + P.PVY2 * dfz) * P.LVY * P.LMUY + SVyg
-    SVy = SVy * x.r_smooth
-    SHy = SHy * x.r_smooth
-    ay = x.alpha + SHy
-    Cy = P.PCY1 * P.LCY
-    muy = (P.PDY1 + P.PDY2 * dfz) * (1 + P.PPY3 * dpi + P.PPY4 * dpi**2)
-    muy = muy * (1 - P.PDY3 * gamma**2) * P.LMUY
-    Dy = muy * Fz
-    Ey = (P.PEY1 + P.PEY2 * dfz) * (1 + P.PEY5 * gamma**2 - (P.PEY3 + P.PEY4 * gamma) * _sign1(ay))
-    Ey = _clamp_e(Ey * P.LEY, tag, report, b)
-    By = Kya / (Cy * Dy + EPS * _sign1(Dy))
-    Fy0 = _mf_curve(By, Cy, Dy, Ey, ay) + SVy
-    muy = np.where(Fz == 0, 0.0, muy)
-    return Fy0, muy, Kya, SHy, SVy, By, Cy
-
-
-# ---------------------------------------------------------------------------- combined slip
-def _gxa(P: _Params, x: _Inputs, dfz, report, b):
-    """Weighting function G_xa of Fx under slip angle [book 4.E51-4.E57]."""
-    Cxa = P.RCX1
-    Exa = _clamp_e(P.REX1 + P.REX2 * dfz, "Exa", report, b)
-    SHxa = P.RHX1
-    Bxa = (P.RBX1 + P.RBX3 * x.gamma**2) * _cos_atan(P.RBX2 * x.kappa) * P.LXAL
-    Gxa0 = np.cos(Cxa * np.arctan(Bxa * SHxa - Exa * (Bxa * SHxa - np.arctan(Bxa * SHxa))))
-    a_s = x.alpha + SHxa
-    return np.cos(Cxa * np.arctan(Bxa * a_s - Exa * (Bxa * a_s - np.arctan(Bxa * a_s)))) / Gxa0
-
-
-def _gyk(P: _Params, x: _Inputs, dfz, report, b):
-    """Weighting function G_yk of Fy under slip ratio [book 4.E59-4.E65]."""
-    SHyk = P.RHY1 + P.RHY2 * dfz
-    Eyk = _clamp_e(P.REY1 + P.REY2 * dfz, "Eyk", report, b)
-    Cyk = P.RCY1
-    Byk = (P.RBY1 + P.RBY4 * x.gamma**2) * _cos_atan(P.RBY2 * (x.alpha - P.RBY3)) * P.LYKA
-    ks = x.kappa + SHyk
-    Gyk0 = np.cos(Cyk * np.arctan(Byk * SHyk - Eyk * (Byk * SHyk - np.arctan(Byk * SHyk))))
-    return np.cos(Cyk * np.arctan(Byk * ks - Eyk * (Byk * ks - np.arctan(Byk * ks)))) / Gyk0
-
-
-def _svyk(P: _Params, x: _Inputs, muy, dfz):
-    """kappa-induced side force S_Vyk [book 4.E66-4.E67] (low-speed reduced)."""
-    DVyk = muy * x.Fz * (P.RVY1 + P.RVY2 * dfz + P.RVY3 * x.gamma) * _cos_atan(P.RVY4 * x.alpha)
-    return DVyk * np.sin(P.RVY5 * np.arctan(P.RVY6 * x.kappa)) * P.LVYKA * x.r_smooth
-
-
-# ---------------------------------------------------------------------------- moments
-def _mx(P: _Params, x: _Inputs, Fy, dpi):
-    """Overturning moment [Besselink 2010 draft, eq. 49], low-load reduction below FZMIN."""
-    Fz, g = x.Fz, x.gamma
-    with np.errstate(divide="ignore", invalid="ignore"):
-        Fz = np.where(Fz < P.FZMIN, Fz * (Fz / P.FZMIN) ** 2, Fz)
-    Fz0 = P.FNOMIN
-    R0 = P.UNLOADED_RADIUS
-    inner = (
-        P.QSX1 * P.LVMX
-        - P.QSX2 * g * (1 + P.PPMX1 * dpi)
-        - P.QSX12 * g * np.abs(g)
-        + P.QSX3 * Fy / Fz0
-        + P.QSX4
-        * np.cos(P.QSX5 * np.arctan((P.QSX6 * Fz / Fz0) ** 2))
-        * np.sin(P.QSX7 * g + P.QSX8 * np.arctan(P.QSX9 * Fy / Fz0))
-        + P.QSX10 * np.arctan(P.QSX11 * Fz / Fz0) * g
-    )
-    return R0 * Fz * P.LMX * inner + R0 * Fy * P.LMX * (P.QSX13 + P.QSX14 * np.abs(g))
-
-
-def _my(P: _Params, x: _Inputs, Fx, fitted_52: bool):
-    """Rolling resistance moment [Besselink 2010 eq. A48; MF 5.2 manual for FITTYP 6].
-
-    Includes MFeval's empirical low-load (below FZMIN) and low-speed reductions.
-    """
-    Fz = x.uFz
-    with np.errstate(divide="ignore", invalid="ignore"):
-        Fz = np.where(Fz < P.FZMIN, Fz * (Fz / P.FZMIN), Fz)
-    Vcx, kappa = x.Vcx, x.ukappa
-    V0, Fz0, R0 = P.LONGVL, P.FNOMIN, P.UNLOADED_RADIUS
-    vr = Vcx / V0
-    base = P.QSY1 + P.QSY2 * (Fx / Fz0) + P.QSY3 * np.abs(vr) + P.QSY4 * vr**4
-    if fitted_52:
-        My = -R0 * Fz * P.LMY * base
-    else:
-        cam = (P.QSY5 + P.QSY6 * (Fz / Fz0)) * x.gamma**2
-        My = -R0 * Fz0 * P.LMY * (base + cam) * ((Fz / Fz0) ** P.QSY7 * (x.p / P.NOMPRES) ** P.QSY8)
-    My = np.where(Vcx < 0, -My, My)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        high = P.VXLOW / np.abs(Vcx) - 1
-        low = -1 - P.VXLOW - high
-        band = (kappa >= low) & (kappa <= high)
-        if np.any(band):
-            # linear interpolation of the phase from (kappa=-1, 0) to (high, pi/2)
-            phase = (np.pi / 2) * (kappa + 1) / (high + 1)
-            My = np.where(band, My * np.sin(phase), My)
-    My = np.where(kappa < low, -My, My)
-    return np.where(Vcx == 0, 0.0, My)
-
-
-# ---------------------------------------------------------------------------- main entry
 def evaluate(
     params: MFParameterBatch,
     Fz,
@@ -434,7 +211,7 @@ def evaluate(
         iteratively from ``omega = (1 + kappa) Vx / Re`` (book eq. 2.5).
     limits:
         Apply the ``.tir`` input ranges and the low-speed model (MFeval
-        useMode hundreds digit 1). Saturations are counted in ``limits``.
+        useMode hundreds digit 1). What they changed is in ``out.limits``.
     extras:
         Also compute the rolling radius, deflection, loaded radius, contact
         patch, structural stiffnesses, relaxation lengths and ``iKya``.
@@ -445,89 +222,35 @@ def evaluate(
         Arrays of shape ``(B, *S)`` in ISO-W axes, SI units.
     """
     b = params.size
+    pm = params.matrix(mf_index.NAMES)
     arrays = [np.asarray(v, dtype=float) for v in (Fz, kappa, alpha, gamma, Vx)]
-    if P is not None:
-        arrays.append(np.asarray(P, dtype=float))
-    ndim = max(1, *(a.ndim for a in arrays))
-    arrays = [a.reshape((1,) * (ndim - a.ndim) + a.shape) if a.ndim < ndim else a for a in arrays]
-    for a in arrays:
-        if a.shape[0] not in (1, b):
-            raise ValueError(
-                f"input leading axis {a.shape[0]} does not match the {b} parameter sets"
-            )
-    par = _Params(params, ndim)
-    shape = np.broadcast_shapes((b,) + (1,) * (ndim - 1), *(a.shape for a in arrays))
-    Fz_, kappa_, alpha_, gamma_, Vx_ = (np.broadcast_to(a, shape) for a in arrays[:5])
-    p_ = np.broadcast_to(arrays[5] if P is not None else par.INFLPRES, shape)
-
-    fitted_52 = params.version == "5.2"
-    report = LimitReport()
-    x = _prepare_inputs(par, b, Fz_, kappa_, alpha_, gamma_, Vx_, p_, limits, report)
-
-    # basic quantities [book 4.E1, 4.E2, 4.E6]
-    fz0p = par.LFZO * par.FNOMIN
-    dfz = (x.Fz - fz0p) / fz0p
-    dpi = (x.p - par.NOMPRES) / par.NOMPRES
-    Vsy = np.tan(x.alpha) * np.abs(x.Vcx)
-    cos_alpha_prime = x.Vcx / (np.sqrt(x.Vcx**2 + Vsy**2) + EPS)
-
-    Fx0, mux, Kxk = _fx0(par, x, dfz, dpi, report, b)
-    Fy0, muy, Kya, SHy, SVy, By, Cy = _fy0(par, x, x.gamma, dfz, dpi, fz0p, fitted_52, report, b)
-    zero = np.zeros(shape)
-    Fy0_g0, muy_g0, *_ = _fy0(par, x, zero, dfz, dpi, fz0p, fitted_52, LimitReport(), b)
-
-    # aligning-torque coefficients [book 4.E34-4.E47, Besselink A58/A60]
-    g = x.gamma
-    Fz_m = x.Fz_low
-    R0 = par.UNLOADED_RADIUS
-    SHt = par.QHZ1 + par.QHZ2 * dfz + (par.QHZ3 + par.QHZ4 * dfz) * g
-    Kya_p = Kya + EPS * _sign1(Kya)
-    alpha_r = x.alpha + SHy + SVy / Kya_p
-    alpha_t = x.alpha + SHt
-    Dt = (par.QDZ1 + par.QDZ2 * dfz) * (1 - par.PPZ1 * dpi) * (1 + par.QDZ3 * g + par.QDZ4 * g**2)
-    Dt = Dt * Fz_m * (R0 / fz0p) * par.LTR
-    Bt = (par.QBZ1 + par.QBZ2 * dfz + par.QBZ3 * dfz**2) * (1 + par.QBZ4 * g + par.QBZ5 * np.abs(g))
-    Bt = Bt * par.LKY / par.LMUY
-    Ct = par.QCZ1
-    Et = (par.QEZ1 + par.QEZ2 * dfz + par.QEZ3 * dfz**2) * (
-        1 + (par.QEZ4 + par.QEZ5 * g) * (2 / np.pi) * np.arctan(Bt * Ct * alpha_t)
-    )
-    Et = _clamp_e(Et, "Et", report, b)
-    Dr_cam = (par.QDZ8 + par.QDZ9 * dfz) * (1 + par.PPZ2 * dpi) + (par.QDZ10 + par.QDZ11 * dfz) * np.abs(g)
-    Dr = Fz_m * R0 * ((par.QDZ6 + par.QDZ7 * dfz) * par.LRES + Dr_cam * g * par.LKZC)
-    Dr = Dr * par.LMUY * np.sign(x.Vcx) * np.cos(x.alpha)
-    Br = par.QBZ9 * par.LKY / par.LMUY + par.QBZ10 * By * Cy
-
-    # combined slip [book 4.E50-4.E67]
-    Fx = _gxa(par, x, dfz, report, b) * Fx0
-    Gyk = _gyk(par, x, dfz, report, b)
-    Fy = Gyk * Fy0 + _svyk(par, x, muy, dfz)
-
-    Mx = _mx(par, x, Fy, dpi)
-    My = _my(par, x, Fx, fitted_52)
-
-    # combined aligning torque [book 4.E71-4.E75, Besselink A54-A56]
-    k_ratio2 = (Kxk / Kya_p) ** 2 * x.kappa**2
-    alpha_r_eq = np.arctan(np.sqrt(np.tan(alpha_r) ** 2 + k_ratio2)) * np.sign(alpha_r)
-    alpha_t_eq = np.arctan(np.sqrt(np.tan(alpha_t) ** 2 + k_ratio2)) * np.sign(alpha_t)
-    s = R0 * (par.SSZ1 + par.SSZ2 * (Fy / par.FNOMIN) + (par.SSZ3 + par.SSZ4 * dfz) * g) * par.LS
-    Mzr = Dr * np.cos(np.arctan(Br * alpha_r_eq)) * x.r_smooth
-    Bta = Bt * alpha_t_eq
-    t = Dt * np.cos(Ct * np.arctan(Bta - Et * (Bta - np.arctan(Bta)))) * cos_alpha_prime
-    t = t * par.LFZO * x.r_smooth
-    if fitted_52:
-        Mz = -t * (Fy - _svyk(par, x, muy_g0, dfz)) + Mzr + s * Fx
+    if P is None:
+        ndim = max(1, *(a.ndim for a in arrays))
+        arrays.append(params.values["INFLPRES"].reshape((b,) + (1,) * (ndim - 1)))
     else:
-        Mz = -t * (Gyk * Fy0_g0) + Mzr + s * Fx
-
-    if limits:
-        muy = np.abs(muy)
+        arrays.append(np.asarray(P, dtype=float))
+    shape, arrays = _broadcast_inputs(b, arrays)
+    flat = [np.ascontiguousarray(np.broadcast_to(a, shape)).reshape(-1) for a in arrays]
+    n = flat[0].shape[0]
+    tire = np.repeat(np.arange(b, dtype=np.int64), n // b)
+    res = np.empty((n, N_OUT))
+    flags = np.empty(n, dtype=np.int64)
+    mf_batch(pm, tire, *flat, params.version == "5.2", limits, res, flags)
+    cols = res.T.reshape((N_OUT, *shape))
     out = MFOutputs(
-        Fx=Fx, Fy=Fy, Fz=np.broadcast_to(x.uFz, shape), Mx=Mx, My=My, Mz=Mz,
-        Kya=Kya, Kxk=Kxk, mux=mux, muy=muy, t=t, Mzr=Mzr, limits=report,
+        Fx=cols[0], Fy=cols[1], Fz=np.maximum(flat[0], 0.0).reshape(shape),
+        Mx=cols[2], My=cols[3], Mz=cols[4], Kya=cols[5], Kxk=cols[6],
+        mux=cols[7], muy=cols[8], t=cols[9], Mzr=cols[10],
+        limits=LimitReport(flags.reshape(shape)),
     )  # fmt: skip
     if extras:
         from sim.tire.mf_extras import compute_extras
 
-        compute_extras(par, params.version, x, out, omega, dfz, dpi, shape)
+        used = cols[11]
+        floor = np.maximum(used, params.view(len(shape)).FZMIN) if limits else used
+        inputs = ModelInputs(
+            Fz=used, Fz_floor=floor, uFz=out.Fz, kappa=cols[12], ukappa=arrays[1],
+            alpha=cols[13], gamma=cols[14], Vx=arrays[4], P=cols[15],
+        )  # fmt: skip
+        compute_extras(params.view(len(shape)), params.version, inputs, out, omega, shape)
     return out

@@ -18,7 +18,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from sim.tire.magic_formula import MFOutputs, _Inputs, _Params
+    from types import SimpleNamespace as _Params
+
+    from sim.tire.magic_formula import MFOutputs, ModelInputs
 
 #: Convergence tolerance of the rolling-radius fixed-point iteration [m] (MFeval: 1e-9).
 RE_TOL = 1e-9
@@ -78,7 +80,7 @@ def _fz62(P: _Params, gamma, omega, Romega, dpi, Rl, Fx, Fy):
     rho_z = np.maximum(rho_zfr + rho_zg, 0.0)
     with np.errstate(divide="ignore", invalid="ignore"):
         fy_term = ((rho_z / R0) ** P.Q_FCY2 * (P.Q_FCY * (Fy - Sfyg) / Fz0)) ** 2
-    fcorr = (1 + P.Q_V2 * (R0 / V0) * np.abs(omega) - (P.Q_FCX * Fx / Fz0) ** 2 - fy_term)
+    fcorr = 1 + P.Q_V2 * (R0 / V0) * np.abs(omega) - (P.Q_FCX * Fx / Fz0) ** 2 - fy_term
     fcorr = fcorr * (1 + P.PFZ1 * dpi)
     Fz = fcorr * (Q_FZ1 * (rho_z / R0) + P.Q_FZ2 * (rho_z / R0) ** 2) * Fz0
     return Fz, rho_z
@@ -185,9 +187,16 @@ def instantaneous_kya(Fy: np.ndarray, alpha: np.ndarray) -> np.ndarray:
     return np.concatenate([d, d[..., -1:]], axis=-1)
 
 
-def compute_extras(P: _Params, version: str, x: _Inputs, out: MFOutputs, omega, dfz, dpi, shape):
-    """Fill the optional fields of ``out`` (see :class:`~sim.tire.magic_formula.MFOutputs`)."""
-    Re, Romega, w = rolling_radius(P, x.uFz, x.ukappa, x.Vcx, dpi, omega)
+def compute_extras(P: _Params, version: str, x: ModelInputs, out: MFOutputs, omega, shape):
+    """Fill the optional fields of ``out`` (see :class:`~sim.tire.magic_formula.MFOutputs`).
+
+    ``P`` is the parameter view of the batch with ``len(shape)`` axes; ``x`` the
+    inputs as the force model used them.
+    """
+    fz0p = P.LFZO * P.FNOMIN
+    dfz = (x.Fz - fz0p) / fz0p
+    dpi = (x.P - P.NOMPRES) / P.NOMPRES
+    Re, Romega, w = rolling_radius(P, x.uFz, x.ukappa, x.Vx, dpi, omega)
     if version == "6.1":
         rho, Rl, Cz = deflection_61(P, x.Fz_floor, out.Fx, out.Fy, dpi, w, Romega)
     else:

@@ -13,7 +13,8 @@ them after unit conversion and default filling.
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from types import SimpleNamespace
 from typing import Literal
 
 import numpy as np
@@ -55,6 +56,12 @@ class MFParameterBatch:
 
     version: MFVersion
     values: Mapping[str, np.ndarray]
+    _views: dict[int, SimpleNamespace] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
+    _matrices: dict[int, np.ndarray] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
 
     def __post_init__(self) -> None:
         sizes = {np.shape(v) for v in self.values.values()}
@@ -108,6 +115,37 @@ class MFParameterBatch:
 
     def __contains__(self, name: object) -> bool:
         return name in self.values
+
+    def view(self, ndim: int = 1) -> SimpleNamespace:
+        """Attribute access to the parameters reshaped to ``(B, 1, ..., 1)`` (``ndim`` axes).
+
+        Built once per batch and ``ndim`` and cached: the model's hot path reads
+        ~200 coefficients per call.
+        """
+        ns = self._views.get(ndim)
+        if ns is None:
+            shape = (self.size,) + (1,) * (ndim - 1)
+            ns = SimpleNamespace(**{k: v.reshape(shape) for k, v in self.values.items()})
+            self._views[ndim] = ns
+        return ns
+
+    def matrix(self, names: tuple[str, ...]) -> np.ndarray:
+        """Parameters as a C-contiguous ``(B, len(names))`` float64 matrix (cached).
+
+        Raises
+        ------
+        KeyError
+            Naming the first parameter of ``names`` the batch lacks.
+        """
+        key = hash(names)
+        m = self._matrices.get(key)
+        if m is None:
+            missing = [n for n in names if n not in self.values]
+            if missing:
+                raise KeyError(f"MF parameter {missing[0]!r} is missing from the parameter set")
+            m = np.ascontiguousarray(np.stack([self.values[n] for n in names], axis=1))
+            self._matrices[key] = m
+        return m
 
     def names(self) -> list[str]:
         return list(self.values)
