@@ -82,10 +82,12 @@ def test_peak_of_pure_curves_equals_D(symmetric_tire, load_factor):
     def neg_fx(k):
         return -abs(evaluate(symmetric_tire, fz, k, 0.0, 0.0, V, extras=False).Fx[0])
 
-    peak_y = -minimize_scalar(neg_fy, bounds=(0.01, 0.5), method="bounded",
-                              options={"xatol": 1e-10}).fun  # fmt: skip
-    peak_x = -minimize_scalar(neg_fx, bounds=(0.01, 0.5), method="bounded",
-                              options={"xatol": 1e-10}).fun  # fmt: skip
+    peak_y = -minimize_scalar(
+        neg_fy, bounds=(0.01, 0.5), method="bounded", options={"xatol": 1e-10}
+    ).fun
+    peak_x = -minimize_scalar(
+        neg_fx, bounds=(0.01, 0.5), method="bounded", options={"xatol": 1e-10}
+    ).fun
     assert peak_y == pytest.approx(ref.muy[0] * fz, rel=1e-9)
     assert peak_x == pytest.approx(ref.mux[0] * fz, rel=1e-9)
 
@@ -131,10 +133,21 @@ def test_combined_forces_inside_friction_ellipse_with_similarity_weighting(symme
     by_cy = abs(ref.Kya[0]) / (ref.muy[0] * fz0)
     bx_cx = ref.Kxk[0] / (ref.mux[0] * fz0)
     similar = symmetric_tire.replace(
-        RBX1=by_cy, RBX2=0.0, RBX3=0.0, RCX1=1.0, REX1=0.0, REX2=0.0,
-        RBY1=bx_cx, RBY2=0.0, RBY3=0.0, RBY4=0.0, RCY1=1.0, REY1=0.0, REY2=0.0,
+        RBX1=by_cy,
+        RBX2=0.0,
+        RBX3=0.0,
+        RCX1=1.0,
+        REX1=0.0,
+        REX2=0.0,
+        RBY1=bx_cx,
+        RBY2=0.0,
+        RBY3=0.0,
+        RBY4=0.0,
+        RCY1=1.0,
+        REY1=0.0,
+        REY2=0.0,
         PKY3=0.0,
-    )  # fmt: skip
+    )
     kappa, alpha = _grid()
     out = evaluate(similar, fz0, kappa, alpha, 0.0, V, extras=False)
     ratio = (out.Fx / (out.mux * fz0)) ** 2 + (out.Fy / (out.muy * fz0)) ** 2
@@ -156,8 +169,14 @@ def test_batch_of_different_tires_equals_one_call_per_tire():
     gamma = rng.uniform(-0.05, 0.05, (b, 5))
     together = evaluate(batch, fz, kappa, alpha, gamma, 20.0)
     for i in range(b):
-        alone = evaluate(batch.take([i]), fz[i : i + 1], kappa[i : i + 1], alpha[i : i + 1],
-                         gamma[i : i + 1], 20.0)  # fmt: skip
+        alone = evaluate(
+            batch.take([i]),
+            fz[i : i + 1],
+            kappa[i : i + 1],
+            alpha[i : i + 1],
+            gamma[i : i + 1],
+            20.0,
+        )
         for name, value in alone.as_dict().items():
             if name == "iKya":
                 continue
@@ -168,8 +187,14 @@ def test_limits_are_applied_and_reported():
     tire = read_tir(MF61_TIR)
     batch = tire.to_batch()
     alpmax, fzmax = tire.params["ALPMAX"], tire.params["FZMAX"]
-    out = evaluate(batch, np.array([[FZ0, FZ0, fzmax * 1.5]]), 0.0,
-                   np.array([[alpmax + 0.2, alpmax, 0.0]]), 0.0, V)  # fmt: skip
+    out = evaluate(
+        batch,
+        np.array([[FZ0, FZ0, fzmax * 1.5]]),
+        0.0,
+        np.array([[alpmax + 0.2, alpmax, 0.0]]),
+        0.0,
+        V,
+    )
     assert out.Fy[0, 0] == out.Fy[0, 1], "slip angle saturated at ALPMAX"
     assert out.limits.inputs["ALPMAX"].tolist() == [1]
     assert out.limits.inputs["FZMAX"].tolist() == [1]
@@ -190,8 +215,9 @@ def test_curvature_above_one_is_clamped_and_reported():
 
 def test_standstill_and_zero_load_give_finite_outputs():
     batch = read_tir(MF61_TIR).to_batch()
-    out = evaluate(batch, np.array([[0.0, FZ0, FZ0, -100.0]]), 0.1, 0.1, 0.0,
-                   np.array([[V, 0.0, 0.5, V]]))  # fmt: skip
+    out = evaluate(
+        batch, np.array([[0.0, FZ0, FZ0, -100.0]]), 0.1, 0.1, 0.0, np.array([[V, 0.0, 0.5, V]])
+    )
     for name, value in out.as_dict().items():
         if name != "iKya":
             assert np.all(np.isfinite(value)), name

@@ -23,21 +23,51 @@ from tests.paths import MF52_TIR, MF61_TIR, MF62_TIR, MFEVAL_REFERENCE
 
 TIRE_FILES = {"mf61": MF61_TIR, "mf62": MF62_TIR, "mf52": MF52_TIR}
 GRIDS = {
-    "mf61": ("pure_lateral", "pure_longitudinal", "combined", "pressure_lateral",
-             "pressure_longitudinal"),
-    "mf62": ("pure_lateral", "pure_longitudinal", "combined", "pressure_lateral",
-             "pressure_longitudinal"),
+    "mf61": (
+        "pure_lateral",
+        "pure_longitudinal",
+        "combined",
+        "pressure_lateral",
+        "pressure_longitudinal",
+    ),
+    "mf62": (
+        "pure_lateral",
+        "pure_longitudinal",
+        "combined",
+        "pressure_lateral",
+        "pressure_longitudinal",
+    ),
     "mf52": ("pure_lateral", "pure_longitudinal", "combined"),
-}  # fmt: skip
+}
 CASES = [(tag, grid) for tag, grids in GRIDS.items() for grid in grids]
 
 # reference column -> our output name
 COLUMNS = {
-    "Fx": "Fx", "Fy": "Fy", "Fz": "Fz", "Mx": "Mx", "My": "My", "Mz": "Mz",
-    "Re": "Re", "2a": "2a", "t": "t", "mux": "mux", "muy": "muy", "omega": "omega",
-    "2b": "2b", "Mzr": "Mzr", "Cx": "Cx", "Cy": "Cy", "Kya": "Kya", "sigmax": "sigmax",
-    "sigmay": "sigmay", "iKya": "iKya", "Kxk": "Kxk", "rho": "rho", "Rl": "Rl", "Cz": "Cz",
-}  # fmt: skip
+    "Fx": "Fx",
+    "Fy": "Fy",
+    "Fz": "Fz",
+    "Mx": "Mx",
+    "My": "My",
+    "Mz": "Mz",
+    "Re": "Re",
+    "2a": "2a",
+    "t": "t",
+    "mux": "mux",
+    "muy": "muy",
+    "omega": "omega",
+    "2b": "2b",
+    "Mzr": "Mzr",
+    "Cx": "Cx",
+    "Cy": "Cy",
+    "Kya": "Kya",
+    "sigmax": "sigmax",
+    "sigmay": "sigmay",
+    "iKya": "iKya",
+    "Kxk": "Kxk",
+    "rho": "rho",
+    "Rl": "Rl",
+    "Cz": "Cz",
+}
 REL, ABS_FLOOR = 1e-6, 1e-6
 
 
@@ -62,9 +92,14 @@ def case(request):
     n_sweeps = ref["sweep"].shape[0]
     batch = tire.to_batch().tile(n_sweeps)
     out = evaluate(
-        batch, ref["in_Fz"], ref["in_kappa"], ref["in_alpha"], ref["in_gamma"],
-        ref["in_Vx"], ref["in_P"],
-    ).as_dict()  # fmt: skip
+        batch,
+        ref["in_Fz"],
+        ref["in_kappa"],
+        ref["in_alpha"],
+        ref["in_gamma"],
+        ref["in_Vx"],
+        ref["in_P"],
+    ).as_dict()
     out["2a"], out["2b"] = 2 * out["a"], 2 * out["b"]
     return tag, grid, ref, out
 

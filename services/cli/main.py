@@ -1,0 +1,19 @@
+"""``tireopt`` entry point: sub-command groups and the demo."""
+
+from __future__ import annotations
+
+import typer
+
+from services.cli import demo, tire_commands
+
+app = typer.Typer(
+    help="tireopt: virtual tire design (Magic Formula tire core, vehicle maneuvers, GA).",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+app.add_typer(tire_commands.app, name="tire")
+app.command("demo")(demo.demo_command)
+
+if __name__ == "__main__":  # pragma: no cover
+    app()
