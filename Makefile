@@ -32,7 +32,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_tire.py
 
 docs: $(STAMP)
-	$(BIN)/python -m sim.tire.docgen docs/tire.md docs/img
+	$(BIN)/python -m analysis.tire_doc docs
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .ruff_cache *.egg-info
