@@ -37,7 +37,6 @@ FILES = {
 }
 DEG = math.pi / 180
 
-pytestmark = pytest.mark.skipif(not TIRES.is_dir(), reason="shared tires not available")
 
 
 @pytest.fixture(scope="module")

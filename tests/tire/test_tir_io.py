@@ -26,12 +26,11 @@ from sim.tire.tir_io import (
     read_tir,
     write_tir,
 )
-from tests.paths import FEDA_TIR, MF52_TIR, MF61_TIR, MF62_TIR, TIRES
+from tests.paths import FEDA_TIR, MF52_TIR, MF61_TIR, MF62_TIR
 
 MF61, MF62, MF52, FEDA = MF61_TIR, MF62_TIR, MF52_TIR, FEDA_TIR
 ALL_FILES = [MF61, MF62, MF52, FEDA]
 
-pytestmark = pytest.mark.skipif(not TIRES.is_dir(), reason="shared tire files not available")
 
 STANDARD_ORDER = [
     "MDI_HEADER",
