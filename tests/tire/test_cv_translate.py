@@ -38,7 +38,6 @@ FILES = {
 DEG = math.pi / 180
 
 
-
 @pytest.fixture(scope="module")
 def tires() -> dict[str, MFParameterBatch]:
     return {k: read_tir(p).to_batch() for k, p in FILES.items()}

@@ -115,10 +115,15 @@ def tolerance(tag: str, column: str, ref: np.ndarray) -> np.ndarray:
 @pytest.mark.parametrize("column", list(COLUMNS))
 def test_output_matches_mfeval(case, column):
     tag, grid, ref, out = case
-    if column == "iKya" and "longitudinal" in grid:
-        pytest.skip("iKya is undefined where alpha is constant (reference README)")
     expected = ref[column]
     got = out[COLUMNS[column]]
+    if column == "iKya" and "longitudinal" in grid:
+        # alpha is constant along these sweeps: dFy/dalpha is +-Inf or NaN in MFeval, and the
+        # same forward difference must give the same non-finite pattern here
+        np.testing.assert_array_equal(np.isnan(got), np.isnan(expected))
+        np.testing.assert_array_equal(np.isposinf(got), np.isposinf(expected))
+        np.testing.assert_array_equal(np.isneginf(got), np.isneginf(expected))
+        return
     err = np.abs(got - expected)
     tol = tolerance(tag, column, expected)
     worst = np.unravel_index(np.argmax(err / tol), err.shape)

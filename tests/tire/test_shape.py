@@ -93,7 +93,10 @@ def test_solve_phi_inverts_phi(target: float, e: float) -> None:
     if e == 1.0 and target >= math.pi / 2:
         assert np.isnan(u)
         return
-    assert float(phi(u, e)) == pytest.approx(target, rel=1e-12, abs=1e-12)
+    # phi(u) = u - E (u - atan u) cancels for E -> 1 (root u ~ target/(1-E) grows without
+    # bound): evaluating it in floating point is only accurate to a few ulp of u.
+    tol = max(1e-12 * target, 8 * np.finfo(float).eps * max(abs(float(u)), 1.0))
+    assert abs(float(phi(u, e)) - target) <= tol
     assert float(solve_phi(-target, e)) == pytest.approx(-float(u), abs=1e-15)
 
 
