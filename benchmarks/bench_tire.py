@@ -8,7 +8,9 @@ Measures, in one run on this machine:
 2. **loop baseline**: the same 480 evaluations, one call per tire-wheel in a
    Python loop (the way a one-parameter-set-per-call tool such as MFeval is
    used) -> microseconds per tire-wheel, and the ratio loop / batched;
-3. one tire at 48,000 points (per point), for comparison with MFeval's figure.
+3. one tire at 48,000 points (per point), for comparison with MFeval's figure;
+4. the CV -> MF translation of one GA generation (120 random CV vectors, all
+   CVs of the catalogue, default bounds) and the MF -> CV read-back.
 
 Each figure is the best of several repetitions (the minimum is the least
 disturbed by other load on the machine). Run: ``make bench`` or
@@ -25,6 +27,8 @@ from pathlib import Path
 import numba
 import numpy as np
 
+from sim.tire.cv_catalogue import cv_names, default_bounds
+from sim.tire.cv_translate import cv_to_mf, mf_to_cv
 from sim.tire.magic_formula import evaluate
 from sim.tire.tir_io import read_tir
 
@@ -132,6 +136,17 @@ def main() -> None:
     print(
         f"with extras (Re, rho, Rl, contact patch, relaxation): {t_extras / n * 1e6:6.3f} "
         "us per tire-wheel"
+    )
+
+    names = cv_names(base.version)
+    lb, ub = default_bounds(names)
+    cvs = lb + (ub - lb) * rng.random((N_TIRES, len(names)))
+    result = cv_to_mf(cvs, base, names)
+    t_cv = best_time(lambda: cv_to_mf(cvs, base, names), repeat=3, number=1)
+    t_back = best_time(lambda: mf_to_cv(result.params, names), repeat=3, number=1)
+    print(
+        f"cv_to_mf {N_TIRES} individuals x {len(names)} CVs: {t_cv * 1e3:8.1f} ms "
+        f"({result.feasible.mean():.0%} feasible); mf_to_cv: {t_back * 1e3:6.1f} ms"
     )
 
 
