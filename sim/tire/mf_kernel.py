@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit, prange
 
 from sim.tire import mf_index as ix
@@ -59,6 +58,16 @@ def _sign(x: float) -> float:
 def _sign1(x: float) -> float:
     """sign with sign(0) = +1 (MFeval's singularity convention)."""
     return -1.0 if x < 0.0 else 1.0
+
+
+@njit(cache=True, inline="always")
+def _saturate(x: float, lo: float, hi: float, flag_lo: int, flag_hi: int) -> tuple[float, int]:
+    """Clamp ``x`` to ``[lo, hi]`` (lower bound first, as MFeval); return the flag that acted."""
+    if x < lo:
+        return lo, flag_lo
+    if x > hi:
+        return hi, flag_hi
+    return x, 0
 
 
 @njit(cache=True, inline="always")
@@ -169,18 +178,10 @@ def mf_point(p, Fz_in, kappa_in, alpha_in, gamma_in, Vx, P_in, is52, limits, out
         speed_sum = absV + abs(math.tan(alpha) * Vx)
         if speed_sum < VXLOW:
             alpha = alpha * speed_sum / VXLOW
-        if alpha < p[ix.ALPMIN]:
-            alpha = p[ix.ALPMIN]
-            flags |= F_ALPMIN
-        if alpha > p[ix.ALPMAX]:
-            alpha = p[ix.ALPMAX]
-            flags |= F_ALPMAX
-        if gamma < p[ix.CAMMIN]:
-            gamma = p[ix.CAMMIN]
-            flags |= F_CAMMIN
-        if gamma > p[ix.CAMMAX]:
-            gamma = p[ix.CAMMAX]
-            flags |= F_CAMMAX
+        alpha, f = _saturate(alpha, p[ix.ALPMIN], p[ix.ALPMAX], F_ALPMIN, F_ALPMAX)
+        flags |= f
+        gamma, f = _saturate(gamma, p[ix.CAMMIN], p[ix.CAMMAX], F_CAMMIN, F_CAMMAX)
+        flags |= f
         if Fz > p[ix.FZMAX]:
             Fz = p[ix.FZMAX]
             flags |= F_FZMAX
@@ -189,18 +190,10 @@ def mf_point(p, Fz_in, kappa_in, alpha_in, gamma_in, Vx, P_in, is52, limits, out
             Fz_floor = p[ix.FZMIN]
             if Fz > 0.0:
                 flags |= F_FZMIN
-        if pr < p[ix.PRESMIN]:
-            pr = p[ix.PRESMIN]
-            flags |= F_PRESMIN
-        if pr > p[ix.PRESMAX]:
-            pr = p[ix.PRESMAX]
-            flags |= F_PRESMAX
-        if kappa < p[ix.KPUMIN]:
-            kappa = p[ix.KPUMIN]
-            flags |= F_KPUMIN
-        if kappa > p[ix.KPUMAX]:
-            kappa = p[ix.KPUMAX]
-            flags |= F_KPUMAX
+        pr, f = _saturate(pr, p[ix.PRESMIN], p[ix.PRESMAX], F_PRESMIN, F_PRESMAX)
+        flags |= f
+        kappa, f = _saturate(kappa, p[ix.KPUMIN], p[ix.KPUMAX], F_KPUMIN, F_KPUMAX)
+        flags |= f
     Fz_m = 0.0 if Fz <= 0.0 else Fz_floor  # load of the aligning-torque terms
 
     # basic quantities [book 4.E1, 4.E2, 4.E6]
@@ -404,11 +397,3 @@ def mf_batch(pm, tire, Fz, kappa, alpha, gamma, Vx, P, is52, limits, out, flags)
         flags[j] = mf_point(
             pm[tire[j]], Fz[j], kappa[j], alpha[j], gamma[j], Vx[j], P[j], is52, limits, out[j]
         )
-
-
-def warm_up() -> None:
-    """Compile (or load from cache) the kernels with the production signature."""
-    pm = np.ones((1, len(ix.NAMES)))
-    one = np.ones(1)
-    mf_batch(pm, np.zeros(1, np.int64), one, one * 0, one * 0, one * 0, one, one, False, True,
-             np.empty((1, N_OUT)), np.empty(1, np.int64))  # fmt: skip

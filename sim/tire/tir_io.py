@@ -72,7 +72,7 @@ import math
 import numbers
 import os
 import re
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
@@ -814,48 +814,44 @@ def _header(sec: TirSection) -> str:
     return h if sec.header_comment is None else f"{h} ${sec.header_comment}"
 
 
-def _standard_lines(
-    sec: TirSection, eff: Mapping[str, float], owners: Mapping[str, TirEntry], extra: list[str]
-) -> list[str]:
+def _section_lines(sec: TirSection, entry_value: Callable[[TirEntry], str]) -> list[str]:
+    """Leading comments, header and items of a key/value section; ``entry_value`` renders values."""
     lines = [c.text for c in sec.leading]
     lines.append(_header(sec))
     for it in sec.items:
         if isinstance(it, TirEntry):
-            if it.is_number:
-                value = eff[it.key] if owners.get(it.key) is it else float(it.value)
-                text = format_number(value)
-            else:
-                text = f"{it.quote}{it.value}{it.quote}"
-            lines.append(_entry_line(it.key, text, it.comment))
+            lines.append(_entry_line(it.key, entry_value(it), it.comment))
         elif isinstance(it, TirComment):
             lines.append(it.text)
         else:
             lines.append(it.source_line)
-    lines.extend(extra)
     return lines
 
 
+def _quoted(it: TirEntry) -> str:
+    return f"{it.quote}{it.value}{it.quote}"
+
+
+def _standard_lines(
+    sec: TirSection, eff: Mapping[str, float], owners: Mapping[str, TirEntry], extra: list[str]
+) -> list[str]:
+    def value(it: TirEntry) -> str:
+        if not it.is_number:
+            return _quoted(it)
+        return format_number(eff[it.key] if owners.get(it.key) is it else float(it.value))
+
+    return [*_section_lines(sec, value), *extra]
+
+
 def _units_lines(sec: TirSection | None) -> list[str]:
+    def value(it: TirEntry) -> str:
+        return f"'{td.SI_UNIT_NAMES[it.key]}'" if it.key in td.BASE_QUANTITIES else _quoted(it)
+
     if sec is None:
-        lines = [_separator("units"), "[UNITS]"]
-        items: list[TirItem] = []
+        lines, present = [_separator("units"), "[UNITS]"], set()
     else:
-        lines = [c.text for c in sec.leading]
-        lines.append(_header(sec))
-        items = sec.items
-    present = set()
-    for it in items:
-        if isinstance(it, TirEntry):
-            present.add(it.key)
-            if it.key in td.BASE_QUANTITIES:
-                text = f"'{td.SI_UNIT_NAMES[it.key]}'"
-            else:
-                text = f"{it.quote}{it.value}{it.quote}"
-            lines.append(_entry_line(it.key, text, it.comment))
-        elif isinstance(it, TirComment):
-            lines.append(it.text)
-        else:
-            lines.append(it.source_line)
+        lines = _section_lines(sec, value)
+        present = {it.key for it in sec.items if isinstance(it, TirEntry)}
     for q in td.BASE_QUANTITIES:
         if q != "PRESSURE" and q not in present:
             lines.append(_entry_line(q, f"'{td.SI_UNIT_NAMES[q]}'", None))
