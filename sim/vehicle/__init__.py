@@ -1,0 +1,1 @@
+"""Vehicle half of the simulation core: parameters, double-track model, integration."""
