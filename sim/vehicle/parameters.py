@@ -84,8 +84,10 @@ class VehicleParameters(BaseModel):
                 f"wheelbase: {self.wheelbase} m is inconsistent with lf + lr = "
                 f"{self.lf + self.lr:.4f} m"
             )
-        for field, rc in (("roll_centre_front", self.roll_centre_front),
-                          ("roll_centre_rear", self.roll_centre_rear)):  # fmt: skip
+        for field, rc in (
+            ("roll_centre_front", self.roll_centre_front),
+            ("roll_centre_rear", self.roll_centre_rear),
+        ):
             if rc >= self.cog_height:
                 raise ValueError(
                     f"{field}: roll centre {rc} m must lie below the CoG height {self.cog_height} m"

@@ -1,0 +1,65 @@
+"""Quasi-static wheel loads and body roll of a double-track vehicle (ISO 8855 axes).
+
+Wheel order everywhere: FL, FR, RL, RR (y_L = +t/2, y_R = -t/2). Positive a_x
+accelerates forwards (load moves to the rear); positive a_y accelerates to the
+left (a left turn: load moves to the right, outer, wheels); positive roll φ
+about the x axis lowers the right side, so φ > 0 in a left turn.
+
+Equations (``../shared/design/vehicle-and-maneuvers-notes.md`` §1.2.8, after
+kktse 2021 "Simplified steady-state lateral load transfer"; Milliken & Milliken
+1995 ch. 18):
+
+* static: ``Fz_F = m g l_r / (2L)``, ``Fz_R = m g l_f / (2L)`` per wheel;
+* longitudinal: ``ΔFz_x = m a_x h / (2L)`` per wheel, taken from the front and
+  given to the rear;
+* lateral, axle i (front mass ``m_f = m l_r / L``, rear ``m_r = m l_f / L``):
+  ``ΔFz_i = a_y [m_i h_RC,i + k_i (m_f (h - h_RC,f) + m_r (h - h_RC,r))] / t_i``
+  with the roll-stiffness share ``k_f = K_φf / K_φ``, ``k_r = 1 - k_f``
+  (geometric part through the roll centre + elastic part through the springs);
+  the total ``Σ ΔFz_i t_i = m h a_y`` is fixed, only its split changes;
+* roll angle: ``φ = (m_f (h - h_RC,f) + m_r (h - h_RC,r)) a_y / K_φ``.
+
+The functions are numba-compiled scalar functions so that the compiled
+vehicle time loop calls them directly.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from sim.vehicle.parameters import G
+
+
+@njit(cache=True)
+def wheel_loads(m, lf, lr, h, tf, tr, hrc_f, hrc_r, k_front, ax, ay):
+    """Vertical loads ``(FL, FR, RL, RR)`` [N] for accelerations ``ax``, ``ay`` [m/s^2].
+
+    ``k_front`` is the front share of the roll stiffness; lengths in m, mass in kg.
+    Loads are not clipped: a negative value means a lifted wheel (the caller decides).
+    """
+    L = lf + lr
+    f_static = m * G * lr / (2.0 * L)
+    r_static = m * G * lf / (2.0 * L)
+    dx = m * ax * h / (2.0 * L)
+    mf = m * lr / L
+    mr = m * lf / L
+    sprung_arm = mf * (h - hrc_f) + mr * (h - hrc_r)
+    dyf = ay * (mf * hrc_f + k_front * sprung_arm) / tf
+    dyr = ay * (mr * hrc_r + (1.0 - k_front) * sprung_arm) / tr
+    fl = f_static - dx - dyf
+    fr = f_static - dx + dyf
+    rl = r_static + dx - dyr
+    rr = r_static + dx + dyr
+    return fl, fr, rl, rr
+
+
+@njit(cache=True)
+def roll_angle(m, lf, lr, h, hrc_f, hrc_r, k_roll_total, ay):
+    """Quasi-static body roll φ [rad] for lateral acceleration ``ay`` [m/s^2].
+
+    ``k_roll_total`` is the total roll stiffness K_φ [N m/rad].
+    """
+    L = lf + lr
+    mf = m * lr / L
+    mr = m * lf / L
+    return (mf * (h - hrc_f) + mr * (h - hrc_r)) * ay / k_roll_total
