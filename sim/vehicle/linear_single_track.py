@@ -16,6 +16,12 @@ Milliken & Milliken 1995 ch. 5):
   ``β/δ = (l_r - m l_f v^2 / (C_r L)) / (L + EG v^2)`` and
   ``dβ/da_y = l_r / v^2 - m l_f / (C_r L)``;
 * characteristic speed ``v_ch = sqrt(L / EG)`` (EG > 0), where ``r/δ`` peaks.
+
+Aligning torques: with pneumatic trails ``t_f``, ``t_r`` (``M_z,i = -t_i F_y,i``) the
+yaw-moment arms become ``a_f = l_f - t_f`` and ``a_r = l_r + t_r`` and the steady state
+gives ``EG = m (a_r / C_f - a_f / C_r) / (a_f + a_r)`` and
+``dβ/da_y = l_r / v^2 - m a_f / ((a_f + a_r) C_r)``; the kinematic terms keep ``L``.
+With zero trails these are the classic formulas above.
 """
 
 from __future__ import annotations
@@ -33,15 +39,26 @@ class LinearSingleTrack:
     lr: float
     c_front: float
     c_rear: float
+    trail_front: float = 0.0
+    trail_rear: float = 0.0
 
     @property
     def length(self) -> float:
         return self.lf + self.lr
 
     @property
+    def _arms(self) -> tuple[float, float]:
+        return self.lf - self.trail_front, self.lr + self.trail_rear
+
+    @property
     def understeer_gradient(self) -> float:
         """EG [rad/(m/s^2)] (road-wheel angle per lateral acceleration)."""
-        return self.m / self.length * (self.lr / self.c_front - self.lf / self.c_rear)
+        af, ar = self._arms
+        return self.m / (af + ar) * (ar / self.c_front - af / self.c_rear)
+
+    def _rear_term(self) -> float:
+        af, ar = self._arms
+        return self.m * af / ((af + ar) * self.c_rear)
 
     def yaw_rate_gain(self, v: float) -> float:
         """Steady-state r/δ [1/s]."""
@@ -49,12 +66,12 @@ class LinearSingleTrack:
 
     def sideslip_gain(self, v: float) -> float:
         """Steady-state β/δ [-]."""
-        num = self.lr - self.m * self.lf * v * v / (self.c_rear * self.length)
+        num = self.lr - self._rear_term() * v * v
         return num / (self.length + self.understeer_gradient * v * v)
 
     def sideslip_per_ay(self, v: float) -> float:
         """dβ/da_y [rad/(m/s^2)] at constant speed."""
-        return self.lr / (v * v) - self.m * self.lf / (self.c_rear * self.length)
+        return self.lr / (v * v) - self._rear_term()
 
     def steer_for_ay(self, v: float, ay: float) -> float:
         """Road-wheel angle δ [rad] for steady lateral acceleration ``ay`` at speed ``v``."""

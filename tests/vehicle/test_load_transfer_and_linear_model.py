@@ -63,23 +63,33 @@ def test_roll_angle_sign_and_gradient():
 def _numerical_steady_state(car: LinearSingleTrack, v: float, delta: float):
     """Solve the linear bicycle-model equations for v_y, r at steady state."""
     cf, cr, lf, lr, m = car.c_front, car.c_rear, car.lf, car.lr, car.m
-    # m (dvy + v r) = Fyf + Fyr, Iz dr = lf Fyf - lr Fyr, Fyf = cf (delta - (vy + lf r)/v),
+    af, ar = lf - car.trail_front, lr + car.trail_rear  # yaw arms incl. Mz = -t Fy
+    # m (dvy + v r) = Fyf + Fyr, Iz dr = af Fyf - ar Fyr, Fyf = cf (delta - (vy + lf r)/v),
     # Fyr = -cr (vy - lr r)/v; steady state: dvy = dr = 0
     a = np.array(
         [
             [(cf + cr) / v, m * v + (cf * lf - cr * lr) / v],
-            [(cf * lf - cr * lr) / v, (cf * lf**2 + cr * lr**2) / v],
+            [(cf * af - cr * ar) / v, (cf * af * lf + cr * ar * lr) / v],
         ]
     )
-    rhs = np.array([cf * delta, cf * lf * delta])
+    rhs = np.array([cf * delta, cf * af * delta])
     vy, r = np.linalg.solve(a, rhs)
     return vy, r
 
 
 @pytest.mark.parametrize("v", [10.0, 22.2, 33.3])
 @pytest.mark.parametrize("c_rear", [90e3, 140e3, 200e3])
-def test_closed_forms_equal_the_numerical_steady_state(v, c_rear):
-    car = LinearSingleTrack(m=V.mass, lf=V.lf, lr=V.lr, c_front=120e3, c_rear=c_rear)
+@pytest.mark.parametrize("trails", [(0.0, 0.0), (0.035, 0.03)])
+def test_closed_forms_equal_the_numerical_steady_state(v, c_rear, trails):
+    car = LinearSingleTrack(
+        m=V.mass,
+        lf=V.lf,
+        lr=V.lr,
+        c_front=120e3,
+        c_rear=c_rear,
+        trail_front=trails[0],
+        trail_rear=trails[1],
+    )
     delta = 0.01
     vy, r = _numerical_steady_state(car, v, delta)
     assert r / delta == pytest.approx(car.yaw_rate_gain(v), rel=1e-10)
