@@ -10,37 +10,8 @@ from sim.tire.magic_formula import evaluate
 from sim.tire.parameters import MFParameterBatch
 from sim.tire.tir_io import read_tir
 from tests.paths import MF52_TIR, MF61_TIR
+from tests.symmetric_tire import symmetric
 
-#: Coefficients that create offsets/asymmetry (ply-steer, conicity, drive/brake asymmetry).
-OFFSETS = [
-    "PHY1",
-    "PHY2",
-    "PVY1",
-    "PVY2",
-    "PEY3",
-    "PHX1",
-    "PHX2",
-    "PVX1",
-    "PVX2",
-    "PEX4",
-    "RHX1",
-    "RHY1",
-    "RHY2",
-    "RVY1",
-    "RVY2",
-    "RVY3",
-    "RVY4",
-    "RVY5",
-    "RVY6",
-    "QHZ1",
-    "QHZ2",
-    "QDZ6",
-    "QDZ7",
-    "QEZ4",
-    "SSZ1",
-    "SSZ2",
-    "QSX1",
-]
 FZ0 = 6752.0
 V = 16.6
 
@@ -48,7 +19,7 @@ V = 16.6
 @pytest.fixture(scope="module", params=[MF61_TIR, MF52_TIR], ids=["mf61", "mf52"])
 def symmetric_tire(request) -> MFParameterBatch:
     tire = read_tir(request.param)
-    return MFParameterBatch.from_dict(tire.params | dict.fromkeys(OFFSETS, 0.0))
+    return symmetric(tire.params)
 
 
 def test_lateral_force_and_aligning_torque_are_odd_without_offsets(symmetric_tire):

@@ -12,12 +12,8 @@ from sim.vehicle.double_track import STATUS_NONFINITE, STATUS_OK, simulate
 from sim.vehicle.linear_single_track import LinearSingleTrack
 from sim.vehicle.parameters import VehicleParameters
 from tests.paths import MF61_TIR
+from tests.symmetric_tire import symmetric
 
-OFFSETS = [
-    "PHY1", "PHY2", "PVY1", "PVY2", "PEY3", "PHX1", "PHX2", "PVX1", "PVX2", "PEX4", "RHX1",
-    "RHY1", "RHY2", "RVY1", "RVY2", "RVY3", "RVY4", "RVY5", "RVY6", "QHZ1", "QHZ2", "QDZ6",
-    "QDZ7", "QEZ4", "SSZ1", "SSZ2", "QSX1", "RBY3",
-]  # fmt: skip
 V0 = 25.0
 DT = 1e-3
 
@@ -25,7 +21,7 @@ DT = 1e-3
 @pytest.fixture(scope="module")
 def tire() -> MFParameterBatch:
     """The MF 6.1 sample without ply-steer/conicity offsets (a symmetric tire)."""
-    return MFParameterBatch.from_dict(read_tir(MF61_TIR).params | dict.fromkeys(OFFSETS, 0.0))
+    return symmetric(read_tir(MF61_TIR).params)
 
 
 @pytest.fixture(scope="module")
