@@ -33,6 +33,7 @@ bench: $(STAMP)
 
 docs: $(STAMP)
 	$(BIN)/python -m analysis.tire_doc docs
+	$(BIN)/python -m analysis.vehicle_doc docs
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .ruff_cache *.egg-info

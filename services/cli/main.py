@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import typer
 
-from services.cli import demo, tire_commands
+from services.cli import demo, sim_commands, tire_commands
 
 app = typer.Typer(
     help="tireopt: virtual tire design (Magic Formula tire core, vehicle maneuvers, GA).",
@@ -14,6 +14,8 @@ app = typer.Typer(
 )
 app.add_typer(tire_commands.app, name="tire")
 app.command("demo")(demo.demo_command)
+app.command("simulate")(sim_commands.simulate_command)
+app.command("catalog")(sim_commands.catalog_command)
 
 if __name__ == "__main__":  # pragma: no cover
     app()

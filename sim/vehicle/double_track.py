@@ -1,96 +1,116 @@
-"""Batched double-track (four-wheel) handling model, compiled time loop (first version).
+"""Batched double-track (four-wheel) handling model: the public front end.
 
 Axes ISO 8855 (x forward, y left, z up, yaw and roll by the right-hand rule);
 tires in ISO-W through :func:`sim.tire.mf_kernel.mf_point`. SI units inside;
 the steering-wheel angle δ_H is an input in rad.
 
-States per individual (``STATE_NAMES``): v_x, v_y, r; wheel spins ω_FL..RR;
-transient slip angles α'_i and slip ratios κ'_i (first-order relaxation,
-``σ dα'/dt = |v_l| (α - α')``, Pacejka 2012 §7.2); path X, Y, ψ; lagged
-accelerations a_x,f, a_y,f that drive the quasi-static load transfer and roll
-(time constant :data:`LOAD_LAG` breaks the algebraic loop Fz(a_y(Fz))); the
-integral of the speed error of the PI speed controller.
+States per individual (:data:`sim.vehicle.dt_kernel.STATE_NAMES`): v_x, v_y, r;
+wheel spins ω_FL..RR; transient slip angles α'_i and slip ratios κ'_i
+(first-order relaxation ``σ dα'/dt = |v_l| (α - α')``, Pacejka 2012 §7.2, with
+the tire's own σ_α, σ_κ at the static load); path X, Y, ψ; body roll φ, φ̇;
+lagged accelerations a_x,f, a_y,f (time constant :data:`LOAD_LAG`, breaks the
+algebraic loop F_z(a(F_z))); the speed controller's integral; distance s.
 
 Equations (``../shared/design/vehicle-and-maneuvers-notes.md`` §1.2):
-wheel velocities ``v_x,i = v_x - y_i r``, ``v_y,i = v_y + x_i r``, rotated into
-the wheel axes by δ_i; kinematic slips ``α_i = atan(v_s,i / |v_l,i|)`` (ISO-W:
-a wheel moving to its left has α > 0 and gets Fy < 0) and
-``κ_i = (ω_i R_e,i - v_l,i) / max(|v_l,i|, V_MIN)``; body
-``m (v̇_x - r v_y) = Σ F_X,i - ½ ρ c_w A v_x |v_x|``, ``m (v̇_y + r v_x) = Σ F_Y,i``,
-``I_z ṙ = Σ (x_i F_Y,i - y_i F_X,i) + Σ M_z,i``; wheels
-``I_w ω̇_i = T_i - R_e,i F_x,i + M_y,i``.
-Inclination angles: γ_W = -s γ_static + k_γφ φ (s = +1 left, -1 right; ISO-W
-positive γ tilts the wheel top towards -y, which body roll φ > 0 also does).
 
-Scheme: classical RK4 with a fixed step (this first version favours
-correctness; ADR 0004 sets the budget the production scheme must meet).
-An individual whose state becomes non-finite, spins out (|β| > :data:`SPIN_BETA`)
-or stops is frozen with a reason; the others continue.
+* wheel velocities ``v_x,i = v_x - y_i r``, ``v_y,i = v_y + x_i r``, rotated into
+  the wheel axes by δ_i = δ_H / i_s + toe_i (front) or toe_i (rear);
+* kinematic slips ``α_i = atan(v_s,i / |v_l,i|)`` (ISO-W: a wheel moving to its
+  left has α > 0 and gets F_y < 0) and ``κ_i = (ω_i R_e,i - v_l,i) / max(|v_l,i|, V_MIN)``;
+* body ``m (v̇_x - r v_y) = Σ F_X,i - ½ ρ c_w A v_x |v_x|``, ``m (v̇_y + r v_x) = Σ F_Y,i``,
+  ``I_z ṙ = Σ (x_i F_Y,i - y_i F_X,i) + Σ M_z,i``;
+* roll ``I_xx φ̈ = m h' (a_y + g φ) - K_φ φ - D_φ φ̇`` (h' = CoG height above the
+  roll axis); the elastic roll moment ``K_φi φ + D_φi φ̇`` of each axle plus the
+  geometric part through its roll centre give the lateral load transfer
+  (:func:`sim.vehicle.load_transfer.wheel_loads_with_roll`); longitudinal
+  transfer ``m a_x h / L`` is quasi-static (no pitch DOF);
+* inclination ``γ_W,i = γ_static,i + (∂γ/∂φ)_i φ`` (ISO-W positive γ tilts the
+  wheel top towards -y, which body roll φ > 0 also does);
+* wheels ``I_w ω̇_i = T_drive,i - T_brake,i - R_e,i F_x,i + M_y,i``; drive from a
+  PI speed controller (split by ``drive_share_front``), brake torque from the
+  demanded deceleration (split by ``brake_share_front``), limited per wheel by
+  an ideal slip controller (ABS-like) that holds the kinematic slip at the
+  tire's own peak-F_x slip κ* (static load) when the demand exceeds it.
+
+Why a roll degree of freedom rather than a quasi-static roll angle: the
+transient criteria (step and single-sine response times, yaw-rate overshoot,
+the 1 Hz phase) depend on when load moves across the axles, and the roll mode
+of a car (1.5–2.5 Hz, ζ ≈ 0.2–0.4) lies inside the 0.1–2 Hz band they measure;
+it costs two states and no extra tire evaluation.
+
+Integration: ETD3RK exponential Runge–Kutta (:mod:`sim.vehicle.dt_kernel`); an individual
+whose state becomes non-finite, spins out (|β| > :data:`SPIN_BETA`), stalls or
+locks a wheel unintentionally is frozen with a reason; the others continue.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, prange
 
 from sim.tire import mf_index
 from sim.tire.magic_formula import evaluate
-from sim.tire.mf_kernel import N_OUT, mf_point
 from sim.tire.parameters import MFParameterBatch
-from sim.vehicle.load_transfer import roll_angle, wheel_loads
+from sim.vehicle import dt_kernel as kern
+from sim.vehicle.dt_kernel import (
+    LOAD_LAG,
+    N_STATE,
+    SIGNAL_NAMES,
+    SPIN_BETA,
+    STATE_NAMES,
+    STATUS_LOCKUP,
+    STATUS_NONFINITE,
+    STATUS_OK,
+    STATUS_REASONS,
+    STATUS_SPIN,
+    STATUS_STALLED,
+    STATUS_STOPPED,
+)
+from sim.vehicle.load_transfer import roll_axis_arm
 from sim.vehicle.parameters import VehicleParameters
 
-STATE_NAMES = (
-    "vx", "vy", "r", "w_fl", "w_fr", "w_rl", "w_rr",
-    "a_fl", "a_fr", "a_rl", "a_rr", "k_fl", "k_fr", "k_rl", "k_rr",
-    "X", "Y", "psi", "ax_f", "ay_f", "e_int",
-)  # fmt: skip
-N_STATE = len(STATE_NAMES)
-SIGNAL_NAMES = (
-    "vx", "vy", "r", "ax", "ay", "beta", "roll", "delta_h",
-    "Fz_fl", "Fz_fr", "Fz_rl", "Fz_rr", "alpha_fl", "alpha_fr", "alpha_rl", "alpha_rr",
-    "kappa_fl", "kappa_fr", "kappa_rl", "kappa_rr", "Fy_fl", "Fy_fr", "Fy_rl", "Fy_rr",
-    "Fx_fl", "Fx_fr", "Fx_rl", "Fx_rr", "X", "Y", "psi",
-)  # fmt: skip
-N_SIGNAL = len(SIGNAL_NAMES)
+__all__ = [
+    "LOAD_LAG",
+    "SIGNAL_NAMES",
+    "SPIN_BETA",
+    "STATE_NAMES",
+    "STATUS_LOCKUP",
+    "STATUS_NONFINITE",
+    "STATUS_OK",
+    "STATUS_SPIN",
+    "STATUS_STALLED",
+    "SimulationResult",
+    "TireSet",
+    "simulate",
+]
 
-LOAD_LAG = 0.02  #: time constant of the accelerations used for load transfer [s]
-V_MIN = 1.0  #: slip-ratio denominator floor [m/s]
-SPIN_BETA = 0.5  #: side-slip angle treated as a spin-out [rad]
-KP_SPEED, KI_SPEED = 4.0, 1.0  #: PI speed controller gains [1/s], [1/s^2]
+#: Default integration step [s] (``docs/vehicle-convergence.md``).
+DEFAULT_DT = 0.01
 
-STATUS_OK, STATUS_NONFINITE, STATUS_SPIN, STATUS_STOPPED = 0, 1, 2, 3
-STATUS_REASONS = {
-    STATUS_OK: "",
-    STATUS_NONFINITE: "state became non-finite",
-    STATUS_SPIN: f"spin-out (|beta| > {SPIN_BETA} rad)",
-    STATUS_STOPPED: "vehicle stopped (vx < V_MIN)",
-}
-
-# vehicle vector layout
-(V_M, V_IZ, V_LF, V_LR, V_H, V_TF, V_TR, V_IS, V_KROLL, V_KFRONT, V_HRCF, V_HRCR, V_IW,
- V_DRAG, V_DRIVE_F) = range(15)  # fmt: skip
-N_VEH = 15
+#: One tire batch on all four wheels, or ``(front, rear)`` batches of equal size.
+TireSet = MFParameterBatch | tuple[MFParameterBatch, MFParameterBatch]
 
 
 def vehicle_vector(v: VehicleParameters) -> np.ndarray:
     """The scalar vehicle parameters in the kernel's layout (SI)."""
-    out = np.empty(N_VEH)
-    out[V_M], out[V_IZ], out[V_LF], out[V_LR] = v.mass, v.yaw_inertia, v.lf, v.lr
-    out[V_H], out[V_TF], out[V_TR], out[V_IS] = (
-        v.cog_height,
-        v.track_front,
-        v.track_rear,
-        (v.steering_ratio),
-    )
-    out[V_KROLL] = v.roll_stiffness_front + v.roll_stiffness_rear
-    out[V_KFRONT] = v.roll_stiffness_front_share
-    out[V_HRCF], out[V_HRCR], out[V_IW] = v.roll_centre_front, v.roll_centre_rear, v.wheel_inertia
-    out[V_DRAG] = 0.5 * v.air_density * v.drag_area
-    out[V_DRIVE_F] = v.drive_share_front
+    k = kern
+    share = v.roll_stiffness_front_share
+    values = {
+        k.V_M: v.mass, k.V_IZ: v.yaw_inertia, k.V_LF: v.lf, k.V_LR: v.lr, k.V_H: v.cog_height,
+        k.V_TF: v.track_front, k.V_TR: v.track_rear, k.V_IS: v.steering_ratio,
+        k.V_HRCF: v.roll_centre_front, k.V_HRCR: v.roll_centre_rear, k.V_IW: v.wheel_inertia,
+        k.V_DRAG: 0.5 * v.air_density * v.drag_area, k.V_DRIVE_F: v.drive_share_front,
+        k.V_BRAKE_F: v.brake_share_front, k.V_IXX: v.roll_inertia,
+        k.V_KF: v.roll_stiffness_front, k.V_KR: v.roll_stiffness_rear,
+        k.V_DF: v.roll_damping_total * share, k.V_DR: v.roll_damping_total * (1 - share),
+        k.V_HP: roll_axis_arm(v.lf, v.lr, v.cog_height, v.roll_centre_front, v.roll_centre_rear),
+    }  # fmt: skip
+    if sorted(values) != list(range(k.N_VEH)):  # every slot of the layout is set
+        raise AssertionError("vehicle_vector: layout and values disagree")
+    out = np.empty(k.N_VEH)
+    for index, value in values.items():
+        out[index] = value
     return out
 
 
@@ -106,184 +126,184 @@ def wheel_geometry(v: VehicleParameters) -> np.ndarray:
     return np.stack([x, y, -side * toe, -side * camber, per_roll])
 
 
-@njit(cache=True)
-def _rhs(s, ds, aux, delta_h, v_ref, veh, geo, pm, row0, re, sig_a, sig_k, pres, is52, out):
-    """Time derivative ``ds`` of one individual's state ``s``; ``aux`` gets the signals."""
-    vx, vy, r = s[0], s[1], s[2]
-    m, iz = veh[V_M], veh[V_IZ]
-    fz = wheel_loads(m, veh[V_LF], veh[V_LR], veh[V_H], veh[V_TF], veh[V_TR], veh[V_HRCF],
-                     veh[V_HRCR], veh[V_KFRONT], s[19], s[18])  # fmt: skip
-    phi = roll_angle(m, veh[V_LF], veh[V_LR], veh[V_H], veh[V_HRCF], veh[V_HRCR],
-                     veh[V_KROLL], s[18])  # fmt: skip
-    delta = delta_h / veh[V_IS]
-    sum_x = 0.0
-    sum_y = 0.0
-    sum_mz = 0.0
-    e = v_ref - vx
-    drive = 0.0
-    if v_ref > 0.0:
-        drive = m * (KP_SPEED * e + KI_SPEED * s[20]) * (re[0] + re[2]) * 0.5
-    for i in range(4):
-        d_i = geo[2, i] + (delta if i < 2 else 0.0)
-        c, sn = math.cos(d_i), math.sin(d_i)
-        vxi = vx - geo[1, i] * r
-        vyi = vy + geo[0, i] * r
-        vl = vxi * c + vyi * sn
-        vs = -vxi * sn + vyi * c
-        avl = abs(vl)
-        alpha = math.atan2(vs, max(avl, 1e-9))
-        kappa = (s[3 + i] * re[i] - vl) / max(avl, V_MIN)
-        ds[7 + i] = avl / sig_a[i] * (alpha - s[7 + i])
-        ds[11 + i] = avl / sig_k[i] * (kappa - s[11 + i])
-        gamma = geo[3, i] + geo[4, i] * phi
-        fzi = fz[i] if fz[i] > 0.0 else 0.0
-        mf_point(pm[row0 + i], fzi, s[11 + i], s[7 + i], gamma, vl, pres[i], is52, True, out)
-        fx, fy, my, mz = out[0], out[1], out[3], out[4]
-        fxb = fx * c - fy * sn
-        fyb = fx * sn + fy * c
-        sum_x += fxb
-        sum_y += fyb
-        sum_mz += geo[0, i] * fyb - geo[1, i] * fxb + mz
-        share = veh[V_DRIVE_F] if i < 2 else 1.0 - veh[V_DRIVE_F]
-        torque = 0.5 * share * drive
-        ds[3 + i] = (torque - re[i] * fx + my) / veh[V_IW]
-        aux[8 + i] = fzi
-        aux[12 + i] = s[7 + i]
-        aux[16 + i] = s[11 + i]
-        aux[20 + i] = fy
-        aux[24 + i] = fx
-    ax = (sum_x - veh[V_DRAG] * vx * abs(vx)) / m
-    ay = sum_y / m
-    ds[0] = ax + r * vy
-    ds[1] = ay - r * vx
-    ds[2] = sum_mz / iz
-    psi = s[17]
-    ds[15] = vx * math.cos(psi) - vy * math.sin(psi)
-    ds[16] = vx * math.sin(psi) + vy * math.cos(psi)
-    ds[17] = r
-    ds[18] = (ay - s[18]) / LOAD_LAG
-    ds[19] = (ax - s[19]) / LOAD_LAG
-    ds[20] = e
-    aux[0], aux[1], aux[2], aux[3], aux[4] = vx, vy, r, ax, ay
-    aux[5] = math.atan2(vy, vx)
-    aux[6] = phi
-    aux[7] = delta_h
-    aux[28], aux[29], aux[30] = s[15], s[16], s[17]
-
-
-@njit(cache=True, parallel=True)
-def _integrate(x0, delta_h, v_ref, dt, every, veh, geo, pm, re, sig_a, sig_k, pres, is52,
-               signals, status):  # fmt: skip
-    b_count = x0.shape[0]
-    n_steps = delta_h.shape[0] - 1
-    for b in prange(b_count):
-        s = x0[b].copy()
-        k1 = np.empty(N_STATE)
-        k2 = np.empty(N_STATE)
-        k3 = np.empty(N_STATE)
-        k4 = np.empty(N_STATE)
-        tmp = np.empty(N_STATE)
-        aux = np.zeros(N_SIGNAL)
-        junk = np.zeros(N_SIGNAL)
-        out = np.empty(N_OUT)
-        row0 = 4 * b
-        rb, sab, skb, pb = re[b], sig_a[b], sig_k[b], pres[b]
-        signals[b, :, :] = np.nan
-        for k in range(n_steps + 1):
-            dh = delta_h[k]
-            _rhs(s, k1, aux, dh, v_ref, veh, geo, pm, row0, rb, sab, skb, pb, is52, out)
-            if k % every == 0:
-                signals[b, :, k // every] = aux
-            if k == n_steps:
-                break
-            dm = 0.5 * (dh + delta_h[k + 1])
-            for j in range(N_STATE):
-                tmp[j] = s[j] + 0.5 * dt * k1[j]
-            _rhs(tmp, k2, junk, dm, v_ref, veh, geo, pm, row0, rb, sab, skb, pb, is52, out)
-            for j in range(N_STATE):
-                tmp[j] = s[j] + 0.5 * dt * k2[j]
-            _rhs(tmp, k3, junk, dm, v_ref, veh, geo, pm, row0, rb, sab, skb, pb, is52, out)
-            for j in range(N_STATE):
-                tmp[j] = s[j] + dt * k3[j]
-            _rhs(tmp, k4, junk, delta_h[k + 1], v_ref, veh, geo, pm, row0, rb, sab, skb, pb,
-                 is52, out)  # fmt: skip
-            finite = True
-            for j in range(N_STATE):
-                s[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
-                if not math.isfinite(s[j]):
-                    finite = False
-            if not finite:
-                status[b] = STATUS_NONFINITE
-                break
-            if abs(math.atan2(s[1], s[0])) > SPIN_BETA:
-                status[b] = STATUS_SPIN
-                break
-            if s[0] < V_MIN:
-                status[b] = STATUS_STOPPED
-                break
-
-
 @dataclass(frozen=True)
 class SimulationResult:
     """Time signals of ``B`` individuals: ``signals[name]`` has shape ``(B, n_t)``.
 
-    ``status`` (B,) is 0 for a completed run; otherwise the run was frozen at the
-    first bad step (signals NaN afterwards) and ``reasons[b]`` says why.
+    ``status`` (B,) is :data:`STATUS_OK` for a completed run (including one that
+    ended normally at the requested stop speed: ``t_end[b]`` is then finite);
+    otherwise the run was frozen at the first bad step (signals NaN afterwards)
+    and ``reasons[b]`` says why.
     """
 
     t: np.ndarray
     signals: dict[str, np.ndarray]
     status: np.ndarray
     reasons: list[str]
+    t_end: np.ndarray
 
 
-def static_tire_quantities(tires: MFParameterBatch, vehicle: VehicleParameters, v0: float):
-    """Rolling radius, relaxation lengths and pressure per wheel at static load, each (B, 4)."""
+def _per_wheel(tires: TireSet) -> tuple[MFParameterBatch, MFParameterBatch]:
+    if isinstance(tires, MFParameterBatch):
+        return tires, tires
+    front, rear = tires
+    if front.size != rear.size:
+        raise ValueError(f"tires: front ({front.size}) and rear ({rear.size}) batch sizes differ")
+    return front, rear
+
+
+def static_tire_quantities(tires: TireSet, vehicle: VehicleParameters, v0: float) -> dict:
+    """Per wheel (B, 4) at the static load and speed ``v0``: R_e, σ_α, σ_κ, p, MF 5.2 flag,
+    and the slip κ* of the peak braking force F_x(κ) (the slip controller's target)."""
+    front, rear = _per_wheel(tires)
     f, r = vehicle.static_axle_loads
-    fz = np.array([[f / 2, f / 2, r / 2, r / 2]])
-    out = evaluate(tires, fz, 0.0, 0.0, 0.0, v0)
-    pres = np.broadcast_to(tires["INFLPRES"][:, None], (tires.size, 4))
-    return out.Re.copy(), out.sigmay.copy(), out.sigmax.copy(), np.ascontiguousarray(pres)
+    kappa = -np.linspace(0.0, 0.4, 401)
+    cols = []
+    for batch, fz in ((front, f / 2), (rear, r / 2)):
+        base = evaluate(batch, fz, 0.0, 0.0, 0.0, v0)
+        curve = evaluate(batch, fz, kappa[None, :], 0.0, 0.0, v0, extras=False)
+        peak = kappa[np.argmin(curve.Fx, axis=1)]
+        pres = batch["INFLPRES"]
+        cols.append((base.Re, base.sigmay, base.sigmax, pres, peak, batch.version == "5.2"))
+    out = {}
+    for j, key in enumerate(("re", "sigma_alpha", "sigma_kappa", "pressure", "kappa_peak")):
+        a = np.asarray(cols[0][j], dtype=float).reshape(-1)
+        b = np.asarray(cols[1][j], dtype=float).reshape(-1)
+        out[key] = np.ascontiguousarray(np.stack([a, a, b, b], axis=1))
+    out["is52"] = np.array([[cols[0][5]] * 2 + [cols[1][5]] * 2] * front.size, dtype=np.bool_)
+    return out
+
+
+def _to_half_steps(x: np.ndarray) -> np.ndarray:
+    """Linear interpolation of samples at ``k dt`` onto ``j dt/2`` (last axis; NaN kept)."""
+    out = np.empty((*x.shape[:-1], 2 * x.shape[-1] - 1))
+    out[..., 0::2] = x
+    out[..., 1::2] = 0.5 * (x[..., :-1] + x[..., 1:])
+    return np.ascontiguousarray(out)
+
+
+def _input_row(name: str, value, n: int, default: float) -> np.ndarray:
+    if value is None:
+        return np.full(n, default)
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim == 0:
+        return np.full(n, float(arr))
+    if arr.shape != (n,):
+        raise ValueError(f"{name}: expected a scalar or shape ({n},), got {arr.shape}")
+    return np.ascontiguousarray(arr)
 
 
 def simulate(
-    tires: MFParameterBatch,
+    tires: TireSet,
     vehicle: VehicleParameters,
     delta_h: np.ndarray,
     v0: float,
-    dt: float = 1e-3,
-    record_every: int = 10,
-    hold_speed: bool = True,
+    *,
+    dt: float = DEFAULT_DT,
+    record_every: int = 1,
+    v_ref: float | np.ndarray | None = None,
+    brake_decel: float | np.ndarray | None = None,
+    abs_control: bool = True,
+    stop_speed: float = 0.0,
+    end_ay_above: float = 0.0,
+    end_ay_drop: float = 0.0,
+    record: tuple[str, ...] | None = None,
+    half_steps: bool = False,
 ) -> SimulationResult:
-    """Integrate ``B`` vehicles (one tire set each, on all four wheels) through ``delta_h``.
+    """Integrate ``B`` vehicles through a prescribed steering and speed/brake programme.
 
     Parameters
     ----------
     tires:
-        ``B`` tire parameter sets; tire ``b`` is mounted on all wheels of vehicle ``b``.
+        ``B`` tire parameter sets mounted on all four wheels of vehicle ``b``, or a
+        ``(front, rear)`` pair of batches of size ``B`` (per-axle tires).
     vehicle:
         The vehicle (same for every individual).
     delta_h:
-        Steering-wheel angle [rad] at ``t = k dt``, ``k = 0 .. n`` (shared by all B).
+        Steering-wheel angle [rad] at ``t = k dt``, ``k = 0 .. n``: shape ``(n+1,)``
+        shared by all individuals, or ``(B, n+1)``.
     v0:
-        Initial (and, with ``hold_speed``, target) speed [m/s].
+        Initial speed [m/s] (straight running, wheels free rolling).
+    dt:
+        Integration step [s].
+    record_every:
+        Record the signals every this many steps.
+    v_ref:
+        Speed-controller target [m/s], scalar or ``(n+1,)``; NaN switches the
+        controller off (coasting). ``None``: hold ``v0`` throughout.
+    brake_decel:
+        Demanded deceleration [m/s²] ≥ 0, scalar or ``(n+1,)``; ``None``: no braking.
+    abs_control:
+        Limit the brake torque by the slip controller (otherwise wheels may lock,
+        which freezes the individual with "unintended wheel lock-up").
+    stop_speed:
+        If > 0, an individual whose v_x falls below it ends normally.
+    end_ay_above, end_ay_drop:
+        If > 0, an individual ends normally once its |a_y| reaches ``end_ay_above``
+        [m/s²] (a calibration ramp), or once |a_y| has fallen by the fraction
+        ``end_ay_drop`` below its running maximum (past the limit of a ramp steer).
+    record:
+        Signal names to record (default all of :data:`SIGNAL_NAMES`); fewer
+        signals save memory for large batches.
+    half_steps:
+        The inputs are sampled at ``t = j dt/2``, ``j = 0 .. 2n`` (the scheme's
+        stage times); otherwise at ``t = k dt`` and linearly interpolated to the
+        half steps (exact for piecewise-linear inputs with kinks on the grid).
+
+    Returns
+    -------
+    SimulationResult
     """
-    b = tires.size
-    delta_h = np.ascontiguousarray(delta_h, dtype=float)
-    re, sig_a, sig_k, pres = static_tire_quantities(tires, vehicle, v0)
-    for name, arr in (("relaxation length sigma_y", sig_a), ("relaxation length sigma_x", sig_k)):
-        if not np.all(arr > 0):
-            raise ValueError(f"{name} must be positive for every tire (got {arr.min():g} m)")
+    front, rear = _per_wheel(tires)
+    b = front.size
+    delta_h = np.asarray(delta_h, dtype=float)
+    if delta_h.ndim == 1:
+        delta_h = delta_h[None, :]
+    if delta_h.ndim != 2 or delta_h.shape[0] not in (1, b):
+        raise ValueError(f"delta_h: expected shape (n+1,) or ({b}, n+1), got {delta_h.shape}")
+    m = delta_h.shape[1]
+    if half_steps and m % 2 == 0:
+        raise ValueError(f"delta_h: half-step inputs need an odd length 2n+1, got {m}")
+    if not (dt > 0 and record_every >= 1):
+        raise ValueError(f"dt: must be > 0 (got {dt}); record_every >= 1 (got {record_every})")
+    vr = _input_row("v_ref", v_ref, m, v0)
+    ab = _input_row("brake_decel", brake_decel, m, 0.0)
+    if not half_steps:
+        delta_h, vr, ab = _to_half_steps(delta_h), _to_half_steps(vr), _to_half_steps(ab)
+    n = (delta_h.shape[1] - 1) // 2 + 1  # grid points
+    if np.any(ab < 0):
+        raise ValueError("brake_decel: must be >= 0 (a deceleration demand)")
+    st = static_tire_quantities((front, rear), vehicle, v0)
+    for key, label in (("sigma_alpha", "sigma_y"), ("sigma_kappa", "sigma_x"), ("re", "R_e")):
+        bad = ~(st[key] > 0)
+        if bad.any():
+            raise ValueError(
+                f"tires: {label} must be positive (tire {int(np.argwhere(bad)[0][0])}: "
+                f"{st[key][bad][0]:g} m)"
+            )
     x0 = np.zeros((b, N_STATE))
     x0[:, 0] = v0
-    x0[:, 3:7] = v0 / re
-    pm = tires.repeat(4).matrix(mf_index.NAMES)
-    n_rec = (delta_h.shape[0] - 1) // record_every + 1
-    signals = np.empty((b, N_SIGNAL, n_rec))
+    x0[:, 3:7] = v0 / st["re"]
+    fm, rm = front.matrix(mf_index.NAMES), rear.matrix(mf_index.NAMES)
+    pm = np.ascontiguousarray(np.stack([fm, fm, rm, rm], axis=1).reshape(4 * b, -1))
+    n_rec = (n - 1) // record_every + 1
+    names = SIGNAL_NAMES if record is None else tuple(record)
+    unknown = [x for x in names if x not in SIGNAL_NAMES]
+    if unknown:
+        raise ValueError(f"record: unknown signal '{unknown[0]}'; known: {', '.join(SIGNAL_NAMES)}")
+    sel = np.array([SIGNAL_NAMES.index(x) for x in names], dtype=np.int64)
+    signals = np.empty((b, n_rec, sel.size))
     status = np.zeros(b, dtype=np.int64)
-    _integrate(x0, delta_h, v0 if hold_speed else 0.0, dt, record_every, vehicle_vector(vehicle),
-               np.ascontiguousarray(wheel_geometry(vehicle)), pm, re, sig_a, sig_k, pres,
-               tires.version == "5.2", signals, status)  # fmt: skip
+    end_step = np.zeros(b, dtype=np.int64)
+    kern.integrate(
+        x0, np.ascontiguousarray(delta_h), vr, ab, float(dt), int(record_every),
+        vehicle_vector(vehicle), np.ascontiguousarray(wheel_geometry(vehicle)), pm, st["re"],
+        st["sigma_alpha"], st["sigma_kappa"], st["pressure"], st["is52"], st["kappa_peak"],
+        bool(abs_control), float(stop_speed), float(end_ay_above), float(end_ay_drop), sel,
+        signals, status, end_step,
+    )  # fmt: skip
     t = np.arange(n_rec) * dt * record_every
-    sig = {name: signals[:, i, :] for i, name in enumerate(SIGNAL_NAMES)}
-    return SimulationResult(t, sig, status, [STATUS_REASONS[int(s)] for s in status])
+    t_end = np.where(status == STATUS_STOPPED, end_step * dt, np.nan)
+    status = np.where(status == STATUS_STOPPED, STATUS_OK, status)
+    sig = {name: signals[:, :, j] for j, name in enumerate(names)}
+    return SimulationResult(t, sig, status, [STATUS_REASONS[int(s)] for s in status], t_end)

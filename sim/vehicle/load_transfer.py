@@ -63,3 +63,33 @@ def roll_angle(m, lf, lr, h, hrc_f, hrc_r, k_roll_total, ay):
     mf = m * lr / L
     mr = m * lf / L
     return (mf * (h - hrc_f) + mr * (h - hrc_r)) * ay / k_roll_total
+
+
+@njit(cache=True)
+def roll_axis_arm(lf, lr, h, hrc_f, hrc_r):
+    """Distance h' [m] from the CoG down to the roll axis at the CoG's x position.
+
+    The roll axis joins the front and rear roll centres, so at the CoG its height is
+    ``h_ra = (l_r h_RC,f + l_f h_RC,r) / L`` and ``h' = h - h_ra``.
+    """
+    return h - (lr * hrc_f + lf * hrc_r) / (lf + lr)
+
+
+@njit(cache=True)
+def wheel_loads_with_roll(m, lf, lr, h, tf, tr, hrc_f, hrc_r, ax, ay, m_el_f, m_el_r):
+    """Vertical loads ``(FL, FR, RL, RR)`` [N] with a roll degree of freedom.
+
+    The lateral transfer of axle i is split into the geometric part through its roll
+    centre, ``m_i h_RC,i a_y / t_i``, and the elastic part carried by its springs,
+    anti-roll bar and dampers, ``M_el,i / t_i`` with ``M_el,i = K_φi φ + D_φi φ̇``
+    [N m] (Milliken & Milliken 1995 §18.4; design notes §1.2.8). In the steady
+    state ``Σ M_el,i = m h' a_y + m g h' φ`` (roll equation), which reproduces
+    :func:`wheel_loads` up to the gravity term ``m g h' φ``.
+    """
+    L = lf + lr
+    f_static = m * G * lr / (2.0 * L)
+    r_static = m * G * lf / (2.0 * L)
+    dx = m * ax * h / (2.0 * L)
+    dyf = (ay * m * lr / L * hrc_f + m_el_f) / tf
+    dyr = (ay * m * lf / L * hrc_r + m_el_r) / tr
+    return f_static - dx - dyf, f_static - dx + dyf, r_static + dx - dyr, r_static + dx + dyr

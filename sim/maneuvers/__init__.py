@@ -1,0 +1,1 @@
+"""ISO-like open-loop test maneuvers: catalogue, programs and the batched runner."""

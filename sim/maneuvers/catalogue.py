@@ -1,0 +1,379 @@
+"""Catalogue of the open-loop test maneuvers with their ISO-like default settings.
+
+Every maneuver is a pydantic settings model (fields carry their unit in the
+name: ``_kmh``, ``_deg``, ``_s``, ``_hz``; accelerations in m/s²) that builds a
+:class:`Program` — the inputs of :func:`sim.vehicle.double_track.simulate` on
+the time grid ``t = k dt``. Conventions: ISO 8855, a positive steering-wheel
+angle δ_H turns left. Definitions and defaults are documented in
+``docs/maneuvers.md``.
+
+Maneuvers whose steering amplitude is set for a target lateral acceleration
+(ISO 7401: "a_y,ss ≈ 4 m/s²") declare it by :meth:`ManeuverSettings.calibration`;
+the runner (:mod:`sim.maneuvers.runner`) then takes each individual's own
+steady-state δ_H(a_y) from a ramp steer at the same speed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+KMH = 1.0 / 3.6
+DEG = math.pi / 180.0
+
+
+@dataclass(frozen=True)
+class Program:
+    """Inputs of one maneuver on the half-step grid ``t = j dt/2``, ``j = 0 .. 2n`` (SI).
+
+    The integrator (:mod:`sim.vehicle.dt_kernel`) evaluates the inputs at the step
+    and at its middle, so they are sampled there rather than interpolated.
+    """
+
+    dt: float  #: integration step [s]
+    delta_h: np.ndarray  #: (1 or B, 2n+1) [rad]
+    v0: float  #: initial speed [m/s]
+    v_ref: np.ndarray  #: (2n+1,) speed target [m/s], NaN = speed control off
+    brake_decel: np.ndarray  #: (2n+1,) demanded deceleration [m/s²]
+    stop_speed: float = 0.0
+    end_ay_above: float = 0.0
+    end_ay_drop: float = 0.0
+    meta: dict[str, object] = field(default_factory=dict)
+
+
+class ManeuverSettings(BaseModel):
+    """Common base: a frozen, strictly validated settings model."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: ClassVar[str]
+    title: ClassVar[str]
+    standard: ClassVar[str]
+    dt_s: float = Field(0.01, gt=0, le=0.05, description="Integration step [s]")
+
+    def calibration(self) -> tuple[float, float] | None:
+        """``(speed [m/s], a_y target [m/s²])`` if the amplitude is per-individual."""
+        return None
+
+    def si_settings(self) -> dict[str, float]:
+        """Settings the OMC extraction reads, SI units."""
+        return {}
+
+    def program(self, amplitude: np.ndarray | None = None, dt_scale: float = 1.0) -> Program:
+        """The inputs; ``amplitude`` (B,) [rad] from the calibration, if any.
+
+        The step is the maneuver's ``dt_s`` times ``dt_scale`` (convergence studies).
+        """
+        dt = self.dt_s * dt_scale
+        return self._program(dt, amplitude)
+
+    def _program(self, dt: float, amplitude: np.ndarray | None) -> Program:
+        raise NotImplementedError
+
+    # helpers
+    @staticmethod
+    def _grid(duration: float, dt: float) -> np.ndarray:
+        """Half-step grid ``j dt/2`` covering ``duration`` with a whole number of steps."""
+        return np.arange(2 * round(duration / dt) + 1) * (0.5 * dt)
+
+    def _amplitude(self, fixed_deg: float | None, amplitude: np.ndarray | None) -> np.ndarray:
+        if fixed_deg is not None:
+            return np.array([fixed_deg * DEG])
+        if amplitude is None:
+            raise ValueError(f"{self.name}: needs a calibrated amplitude or delta_h_deg")
+        return np.asarray(amplitude, dtype=float)
+
+
+class RampSteer(ManeuverSettings):
+    """ISO 4138 constant-speed method, continuous slowly increasing steer to the limit."""
+
+    name: ClassVar[str] = "ramp_steer"
+    title: ClassVar[str] = "Ramp steer (steady-state circular driving)"
+    standard: ClassVar[str] = "ISO 4138:2021 constant speed, continuous steer increase"
+    dt_s: float = Field(
+        0.02, gt=0, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
+    )
+    speed_kmh: float = Field(80.0, gt=5, le=250, description="Constant speed [km/h]")
+    rate_deg_s: float = Field(2.0, gt=0, le=50, description="Steering-wheel angle rate [deg/s]")
+    delta_h_max_deg: float = Field(180.0, gt=0, le=720, description="Final SWA [deg]")
+    t_start_s: float = Field(1.0, ge=0, le=10, description="Straight running before the ramp [s]")
+    ay_fit_lo: float = Field(1.0, ge=0, description="Lower end of the fit band [m/s²]")
+    ay_fit_hi: float = Field(4.0, gt=0, description="Upper end of the fit band [m/s²]")
+    end_drop: float = Field(
+        0.02, ge=0, lt=1, description="End once a_y fell by this fraction below its maximum [-]"
+    )
+
+    def si_settings(self) -> dict[str, float]:
+        return {"rate": self.rate_deg_s * DEG, "ay_fit_lo": self.ay_fit_lo,
+                "ay_fit_hi": self.ay_fit_hi}  # fmt: skip
+
+    def _program(self, dt: float, amplitude: np.ndarray | None) -> Program:
+        duration = self.t_start_s + self.delta_h_max_deg / self.rate_deg_s
+        t = self._grid(duration, dt)
+        dh = self.rate_deg_s * DEG * np.clip(t - self.t_start_s, 0.0, None)
+        v = self.speed_kmh * KMH
+        return Program(dt, dh[None, :], v, np.full(t.size, v), np.zeros(t.size),
+                       end_ay_drop=self.end_drop,
+                       meta={"t_event": self.t_start_s, "speed": v})  # fmt: skip
+
+
+class StepSteer(ManeuverSettings):
+    """ISO 7401 step steer: SWA step for a steady a_y of ≈ 4 m/s²."""
+
+    name: ClassVar[str] = "step_steer"
+    title: ClassVar[str] = "Step steer"
+    standard: ClassVar[str] = "ISO 7401:2011 §10"
+    dt_s: float = Field(
+        0.005, gt=0, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
+    )
+    speed_kmh: float = Field(80.0, gt=5, le=250, description="Constant speed [km/h]")
+    ay_target: float = Field(4.0, gt=0, le=12, description="Steady-state a_y of the step [m/s²]")
+    delta_h_deg: float | None = Field(
+        None, description="Fixed SWA step [deg] instead of the a_y target"
+    )
+    rise_time_s: float = Field(
+        0.1, gt=0, le=1, description="0–100 % SWA rise time [s] (ISO 7401: 200–500 deg/s)"
+    )
+    t_start_s: float = Field(1.0, ge=0.2, le=10, description="Straight running before [s]")
+    hold_s: float = Field(4.0, ge=2, le=30, description="Time held after the step [s]")
+    steady_window_s: float = Field(1.0, gt=0, description="Window for the steady state [s]")
+
+    def calibration(self) -> tuple[float, float] | None:
+        return None if self.delta_h_deg is not None else (self.speed_kmh * KMH, self.ay_target)
+
+    def si_settings(self) -> dict[str, float]:
+        return {"steady_window": self.steady_window_s}
+
+    def _program(self, dt: float, amplitude: np.ndarray | None) -> Program:
+        a = self._amplitude(self.delta_h_deg, amplitude)
+        t = self._grid(self.t_start_s + self.rise_time_s + self.hold_s, dt)
+        shape = np.clip((t - self.t_start_s) / self.rise_time_s, 0.0, 1.0)
+        v = self.speed_kmh * KMH
+        return Program(dt, a[:, None] * shape[None, :], v, np.full(t.size, v), np.zeros(t.size),
+                       meta={"t_event": self.t_start_s + 0.5 * self.rise_time_s, "speed": v,
+                             "delta_h_amplitude": a})  # fmt: skip
+
+
+class SingleSine(ManeuverSettings):
+    """ISO 7401 sinusoidal input, one period, at high lateral acceleration."""
+
+    name: ClassVar[str] = "single_sine"
+    title: ClassVar[str] = "Single sine steer"
+    standard: ClassVar[str] = "ISO 7401:2011 §11 (one period)"
+    dt_s: float = Field(
+        0.01, gt=0, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
+    )
+    speed_kmh: float = Field(80.0, gt=5, le=250, description="Constant speed [km/h]")
+    frequency_hz: float = Field(0.5, gt=0.05, le=3, description="Sine frequency [Hz]")
+    ay_target: float = Field(
+        6.0, gt=0, le=12, description="Steady-state a_y of the amplitude [m/s²]"
+    )
+    delta_h_deg: float | None = Field(None, description="Fixed SWA amplitude [deg]")
+    t_start_s: float = Field(1.0, ge=0.2, le=10, description="Straight running before [s]")
+    after_s: float = Field(3.0, ge=2, le=30, description="Free running after the period [s]")
+
+    def calibration(self) -> tuple[float, float] | None:
+        return None if self.delta_h_deg is not None else (self.speed_kmh * KMH, self.ay_target)
+
+    def _program(self, dt: float, amplitude: np.ndarray | None) -> Program:
+        a = self._amplitude(self.delta_h_deg, amplitude)
+        period = 1.0 / self.frequency_hz
+        t = self._grid(self.t_start_s + period + self.after_s, dt)
+        tau = t - self.t_start_s
+        shape = np.where((tau >= 0) & (tau <= period), np.sin(2 * np.pi * tau / period), 0.0)
+        v = self.speed_kmh * KMH
+        return Program(dt, a[:, None] * shape[None, :], v, np.full(t.size, v), np.zeros(t.size),
+                       meta={"t_event": self.t_start_s, "speed": v, "frequency": self.frequency_hz,
+                             "delta_h_amplitude": a})  # fmt: skip
+
+
+class FrequencyResponse(ManeuverSettings):
+    """ISO 7401 continuous sinusoidal input as a logarithmic sweep, 0.1–2 Hz."""
+
+    name: ClassVar[str] = "frequency_response"
+    title: ClassVar[str] = "Frequency response (sine sweep)"
+    standard: ClassVar[str] = "ISO 7401:2011 §14 (swept continuous sine)"
+    dt_s: float = Field(
+        0.01, gt=0, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
+    )
+    speed_kmh: float = Field(80.0, gt=5, le=250, description="Constant speed [km/h]")
+    f_start_hz: float = Field(0.1, gt=0.01, le=1, description="Sweep start frequency [Hz]")
+    f_end_hz: float = Field(2.0, gt=0.2, le=5, description="Sweep end frequency [Hz]")
+    sweep_s: float = Field(30.0, ge=5, le=300, description="Sweep duration [s]")
+    ay_target: float = Field(
+        3.0, gt=0, le=8, description="Steady-state a_y of the amplitude (linear range) [m/s²]"
+    )
+    delta_h_deg: float | None = Field(None, description="Fixed SWA amplitude [deg]")
+    t_start_s: float = Field(1.0, ge=0.2, le=10, description="Straight running before [s]")
+
+    def calibration(self) -> tuple[float, float] | None:
+        return None if self.delta_h_deg is not None else (self.speed_kmh * KMH, self.ay_target)
+
+    def _program(self, dt: float, amplitude: np.ndarray | None) -> Program:
+        if self.f_end_hz <= self.f_start_hz:
+            raise ValueError("frequency_response: f_end_hz must exceed f_start_hz")
+        a = self._amplitude(self.delta_h_deg, amplitude)
+        t = self._grid(self.t_start_s + self.sweep_s + 1.0, dt)
+        tau = np.clip(t - self.t_start_s, 0.0, self.sweep_s)
+        k = math.log(self.f_end_hz / self.f_start_hz)
+        phase = 2 * np.pi * self.f_start_hz * self.sweep_s / k * np.expm1(k * tau / self.sweep_s)
+        shape = np.where(t - self.t_start_s <= self.sweep_s, np.sin(phase), 0.0)
+        v = self.speed_kmh * KMH
+        return Program(dt, a[:, None] * shape[None, :], v, np.full(t.size, v), np.zeros(t.size),
+                       meta={"t_event": self.t_start_s, "speed": v, "f_start": self.f_start_hz,
+                             "f_end": self.f_end_hz, "sweep_duration": self.sweep_s,
+                             "delta_h_amplitude": a})  # fmt: skip
+
+
+class StraightBraking(ManeuverSettings):
+    """Straight-line braking from 100 km/h with slip control (ISO 21994-like)."""
+
+    name: ClassVar[str] = "straight_braking"
+    title: ClassVar[str] = "Straight-line braking"
+    standard: ClassVar[str] = "ISO 21994:2022-like (slip-controlled full braking)"
+    dt_s: float = Field(
+        0.01, gt=0, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
+    )
+    speed_kmh: float = Field(100.0, gt=20, le=250, description="Initial speed [km/h]")
+    decel_demand: float = Field(
+        15.0, gt=0, le=30, description="Demanded deceleration (above μ g: slip control) [m/s²]"
+    )
+    ramp_s: float = Field(0.15, gt=0, le=1, description="Brake demand rise time [s]")
+    t_start_s: float = Field(0.5, ge=0.1, le=5, description="Straight running before [s]")
+    stop_speed: float = Field(1.0, gt=0, le=5, description="End of the run [m/s]")
+
+    def si_settings(self) -> dict[str, float]:
+        return {"stop_speed": self.stop_speed}
+
+    def _program(self, dt: float, amplitude: np.ndarray | None) -> Program:
+        v = self.speed_kmh * KMH
+        t = self._grid(self.t_start_s + 2.0 * v / 7.0, dt)  # ample for μ >= 0.35
+        brake = self.decel_demand * np.clip((t - self.t_start_s) / self.ramp_s, 0.0, 1.0)
+        v_ref = np.where(t < self.t_start_s, v, np.nan)
+        return Program(dt, np.zeros((1, t.size)), v, v_ref, brake, stop_speed=self.stop_speed,
+                       meta={"t_event": self.t_start_s, "speed": v})  # fmt: skip
+
+
+class BrakingInTurn(ManeuverSettings):
+    """ISO 7975 braking in a turn: steady circle at a_y ≈ 5 m/s², then brake, SWA held."""
+
+    name: ClassVar[str] = "braking_in_turn"
+    title: ClassVar[str] = "Braking in a turn"
+    standard: ClassVar[str] = "ISO 7975:2019 (open loop, one deceleration)"
+    dt_s: float = Field(
+        0.005, gt=0, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
+    )
+    speed_kmh: float = Field(80.0, gt=20, le=200, description="Initial speed [km/h]")
+    ay_initial: float = Field(5.0, gt=0, le=10, description="Initial lateral acceleration [m/s²]")
+    delta_h_deg: float | None = Field(None, description="Fixed SWA [deg] instead of the a_y")
+    decel: float = Field(4.0, gt=0, le=15, description="Demanded deceleration [m/s²]")
+    t_brake_s: float = Field(4.0, ge=2, le=20, description="Brake onset (steady circle before)")
+    ramp_s: float = Field(0.2, gt=0, le=1, description="Brake demand rise time [s]")
+    t_eval_s: float = Field(1.0, gt=0, le=3, description="Evaluation time after onset [s]")
+
+    def calibration(self) -> tuple[float, float] | None:
+        return None if self.delta_h_deg is not None else (self.speed_kmh * KMH, self.ay_initial)
+
+    def si_settings(self) -> dict[str, float]:
+        return {"ay_initial": self.ay_initial, "decel": self.decel, "t_eval": self.t_eval_s}
+
+    def _program(self, dt: float, amplitude: np.ndarray | None) -> Program:
+        a = self._amplitude(self.delta_h_deg, amplitude)
+        v = self.speed_kmh * KMH
+        t = self._grid(self.t_brake_s + self.t_eval_s + 1.0, dt)
+        shape = np.clip((t - 0.5) / 1.0, 0.0, 1.0)
+        brake = self.decel * np.clip((t - self.t_brake_s) / self.ramp_s, 0.0, 1.0)
+        v_ref = np.where(t < self.t_brake_s, v, np.nan)
+        return Program(dt, a[:, None] * shape[None, :], v, v_ref, brake, stop_speed=1.0,
+                       meta={"t_event": self.t_brake_s, "speed": v,
+                             "delta_h_amplitude": a})  # fmt: skip
+
+
+class StraightRunning(ManeuverSettings):
+    """Straight running with the steering wheel fixed at 0: drift from tire offsets."""
+
+    name: ClassVar[str] = "straight_running"
+    title: ClassVar[str] = "Straight running (fixed control)"
+    standard: ClassVar[str] = "drift/pull test, fixed steering (ply steer and conicity)"
+    dt_s: float = Field(
+        0.02, gt=0, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
+    )
+    speed_kmh: float = Field(100.0, gt=10, le=250, description="Constant speed [km/h]")
+    t_start_s: float = Field(2.0, ge=0.5, le=10, description="Settling before evaluation [s]")
+
+    def _program(self, dt: float, amplitude: np.ndarray | None) -> Program:
+        v = self.speed_kmh * KMH
+        t = self._grid(self.t_start_s + 100.0 / v + 2.5, dt)
+        return Program(dt, np.zeros((1, t.size)), v, np.full(t.size, v), np.zeros(t.size),
+                       meta={"t_event": self.t_start_s, "speed": v})  # fmt: skip
+
+
+class Weave(ManeuverSettings):
+    """On-centre weave (ISO 13674-1-like): 0.2 Hz sine at 100 km/h, a_y peak ≈ 2 m/s²."""
+
+    name: ClassVar[str] = "weave"
+    title: ClassVar[str] = "On-centre weave"
+    standard: ClassVar[str] = "ISO 13674-1:2023-like (without steering torque)"
+    dt_s: float = Field(
+        0.01, gt=0, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
+    )
+    speed_kmh: float = Field(100.0, gt=20, le=250, description="Constant speed [km/h]")
+    frequency_hz: float = Field(0.2, gt=0.05, le=2, description="Weave frequency [Hz]")
+    ay_target: float = Field(2.0, gt=0, le=6, description="Steady a_y of the amplitude [m/s²]")
+    delta_h_deg: float | None = Field(None, description="Fixed SWA amplitude [deg]")
+    settle_cycles: int = Field(1, ge=1, le=5, description="Cycles before the analysis [-]")
+    cycles: int = Field(2, ge=1, le=10, description="Analysed cycles [-]")
+    t_start_s: float = Field(1.0, ge=0.2, le=10, description="Straight running before [s]")
+
+    def calibration(self) -> tuple[float, float] | None:
+        return None if self.delta_h_deg is not None else (self.speed_kmh * KMH, self.ay_target)
+
+    def _program(self, dt: float, amplitude: np.ndarray | None) -> Program:
+        a = self._amplitude(self.delta_h_deg, amplitude)
+        period = 1.0 / self.frequency_hz
+        t = self._grid(self.t_start_s + (self.settle_cycles + self.cycles) * period, dt)
+        tau = np.clip(t - self.t_start_s, 0.0, None)
+        shape = np.sin(2 * np.pi * self.frequency_hz * tau)
+        v = self.speed_kmh * KMH
+        return Program(dt, a[:, None] * shape[None, :], v, np.full(t.size, v), np.zeros(t.size),
+                       meta={"t_event": self.t_start_s + self.settle_cycles * period,
+                             "t_event0": self.t_start_s, "speed": v,
+                             "frequency": self.frequency_hz, "delta_h_amplitude": a})  # fmt: skip
+
+
+_ORDER = (RampSteer, SingleSine, StepSteer, FrequencyResponse, StraightBraking, BrakingInTurn,
+          StraightRunning, Weave)  # fmt: skip
+MANEUVERS: dict[str, type[ManeuverSettings]] = {cls.name: cls for cls in _ORDER}
+
+#: The default maneuver set (the method's five: static, dynamic, transient, frequency, braking).
+DEFAULT_MANEUVERS = ("ramp_steer", "single_sine", "step_steer", "frequency_response",
+                     "straight_braking")  # fmt: skip
+
+
+def maneuver_names() -> list[str]:
+    """Catalogue names in catalogue order."""
+    return list(MANEUVERS)
+
+
+def maneuver_settings(name: str, settings: dict | None = None) -> ManeuverSettings:
+    """Validated settings of maneuver ``name``.
+
+    Raises
+    ------
+    ValueError
+        Unknown name (the message lists the known ones) or an invalid setting
+        (the message names the field).
+    """
+    cls = MANEUVERS.get(name)
+    if cls is None:
+        raise ValueError(f"unknown maneuver '{name}'; known: {', '.join(MANEUVERS)}")
+    try:
+        return cls.model_validate(settings or {})
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = ".".join(str(x) for x in err["loc"])
+        raise ValueError(f"maneuver {name}: field {loc}: {err['msg']}") from None
