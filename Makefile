@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 OUT    ?= out/demo
 
-.PHONY: demo test lint bench docs clean venv
+.PHONY: demo test lint bench bench-sim convergence docs clean venv
 
 venv: $(STAMP)
 
@@ -30,6 +30,13 @@ lint: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_tire.py
+	$(BIN)/python benchmarks/bench_sim.py
+
+bench-sim: $(STAMP)
+	$(BIN)/python benchmarks/bench_sim.py
+
+convergence: $(STAMP)
+	$(BIN)/python benchmarks/convergence_study.py
 
 docs: $(STAMP)
 	$(BIN)/python -m analysis.tire_doc docs

@@ -194,31 +194,36 @@ def _functions(z, out):
     ``φ3(z) = (e^z - 1 - z - z²/2)/z³`` (Taylor series for |z| < 0.02, where the
     closed forms lose digits).
     """
-    h = 0.5 * z
     if abs(z) < 0.02:
+        h = 0.5 * z
         out[0] = 1.0 + h / 2.0 + h * h / 6.0 + h * h * h / 24.0
         out[1] = np.exp(z)
         out[2] = 1.0 + z / 2.0 + z * z / 6.0 + z * z * z / 24.0
         out[3] = 0.5 + z / 6.0 + z * z / 24.0 + z * z * z / 120.0
         out[4] = 1.0 / 6.0 + z / 24.0 + z * z / 120.0 + z * z * z / 720.0
         return
-    eh = np.exp(h)
+    inv = 1.0 / z
+    eh = np.exp(0.5 * z)
     ez = eh * eh
-    out[0] = (eh - 1.0) / h
+    p1 = (ez - 1.0) * inv
+    p2 = (p1 - 1.0) * inv
+    out[0] = 2.0 * (eh - 1.0) * inv
     out[1] = ez
-    out[2] = (ez - 1.0) / z
-    out[3] = (ez - 1.0 - z) / (z * z)
-    out[4] = (ez - 1.0 - z - 0.5 * z * z) / (z * z * z)
+    out[2] = p1
+    out[3] = p2
+    out[4] = (p2 - 0.5) * inv
 
 
 @njit(cache=True)
-def _block_functions(a, b, c, d, fa, fb, ra, rd, out):
+def _block_functions(a, b, c, d, fc, ra, rd, out):
     """The :data:`N_FUN` functions of the real 2×2 matrix M = [[a, b], [c, d]], row-major.
 
-    Sylvester's formula ``f(M) = [f(λ1)(M - λ2 I) - f(λ2)(M - λ1 I)] / (λ1 - λ2)``
-    over the eigenvalues (a complex pair for the lightly damped tire–wheel mode);
-    nearly equal eigenvalues are split by a relative 1e-5, which keeps the
-    divided differences accurate to ~1e-10. ``fa``, ``fb`` (complex) and ``ra``, ``rd``
+    From the eigenvalues λ = μ ± iν (Sylvester's formula in real form): a complex
+    pair (the lightly damped tire–wheel mode) gives ``f(M) = A I + B (M - μ I)/ν``
+    with ``f(μ + iν) = A + iB``; real λ1 ≠ λ2 give
+    ``f(M) = [f(λ1)(M - λ2 I) - f(λ2)(M - λ1 I)] / (λ1 - λ2)``; nearly equal
+    eigenvalues are split by a relative 1e-5 (divided differences accurate to
+    ~1e-10); a diagonal M is two scalars. ``fc`` (complex) and ``ra``, ``rd``
     (real) are scratch arrays of length :data:`N_FUN`.
     """
     if b == 0.0 and c == 0.0:  # diagonal (the α' pairs): two real scalars
@@ -227,23 +232,33 @@ def _block_functions(a, b, c, d, fa, fb, ra, rd, out):
         for f in range(N_FUN):
             out[f, 0], out[f, 1], out[f, 2], out[f, 3] = ra[f], 0.0, 0.0, rd[f]
         return
-    tr = a + d
-    root = np.sqrt(complex((a - d) * (a - d) + 4.0 * b * c))
-    l1 = 0.5 * (tr + root)
-    l2 = 0.5 * (tr - root)
-    gap = 1e-5 * (1.0 + abs(l1))
-    if abs(l1 - l2) < gap:
-        mid = 0.5 * (l1 + l2)
-        l1, l2 = mid + gap, mid - gap
-    _functions(l1, fa)
-    _functions(l2, fb)
+    mu = 0.5 * (a + d)
+    disc = 0.25 * (a - d) * (a - d) + b * c
+    if disc < 0.0:
+        nu = math.sqrt(-disc)
+        _functions(complex(mu, nu), fc)
+        for f in range(N_FUN):
+            re_f, im_f = fc[f].real, fc[f].imag / nu
+            out[f, 0] = re_f + im_f * (a - mu)
+            out[f, 1] = im_f * b
+            out[f, 2] = im_f * c
+            out[f, 3] = re_f + im_f * (d - mu)
+        return
+    root = math.sqrt(disc)
+    gap = 1e-5 * (1.0 + abs(mu))
+    if root < gap:
+        root = gap
+    l1 = mu + root
+    l2 = mu - root
+    _functions(l1, ra)
+    _functions(l2, rd)
     inv = 1.0 / (l1 - l2)
     for f in range(N_FUN):
-        p, q = fa[f], fb[f]
-        out[f, 0] = ((p * (a - l2) - q * (a - l1)) * inv).real
-        out[f, 1] = ((p - q) * b * inv).real
-        out[f, 2] = ((p - q) * c * inv).real
-        out[f, 3] = ((p * (d - l2) - q * (d - l1)) * inv).real
+        p, q = ra[f], rd[f]
+        out[f, 0] = (p * (a - l2) - q * (a - l1)) * inv
+        out[f, 1] = (p - q) * b * inv
+        out[f, 2] = (p - q) * c * inv
+        out[f, 3] = (p * (d - l2) - q * (d - l1)) * inv
 
 
 #: The stiff 2-state blocks (state indices): four wheels (ω_i, κ'_i), the α' pairs, the filters.
@@ -346,9 +361,8 @@ def integrate(x0, delta_h, v_ref, a_brake, dt, every, veh, geo, pm, re, sig_a, s
     h = dt
     filt = np.empty((N_FUN, 4))
     fa_c = np.empty(N_FUN, dtype=np.complex128)
-    fb_c = np.empty(N_FUN, dtype=np.complex128)
     z = -h / LOAD_LAG
-    _block_functions(z, 0.0, 0.0, z, fa_c, fb_c, np.empty(N_FUN), np.empty(N_FUN), filt)
+    _block_functions(z, 0.0, 0.0, z, fa_c, np.empty(N_FUN), np.empty(N_FUN), filt)
     for b in prange(b_count):
         s = x0[b].copy()
         fu = np.empty(N_STATE)
@@ -363,7 +377,6 @@ def integrate(x0, delta_h, v_ref, a_brake, dt, every, veh, geo, pm, re, sig_a, s
         m[FILTER_BLOCK] = filt
         lm = np.empty((N_BLOCKS, 4))
         ca = np.empty(N_FUN, dtype=np.complex128)
-        cb = np.empty(N_FUN, dtype=np.complex128)
         ra = np.empty(N_FUN)
         rd = np.empty(N_FUN)
         aux = np.zeros(N_SIGNAL)
@@ -388,7 +401,7 @@ def integrate(x0, delta_h, v_ref, a_brake, dt, every, veh, geo, pm, re, sig_a, s
             _block_matrices(jac, lm)
             for blk in range(N_BLOCKS - 1):  # the filter block is constant
                 _block_functions(h * lm[blk, 0], h * lm[blk, 1], h * lm[blk, 2], h * lm[blk, 3],
-                                 ca, cb, ra, rd, m[blk])  # fmt: skip
+                                 ca, ra, rd, m[blk])  # fmt: skip
             # stage a at t + h/2
             for j in range(N_STATE):
                 da[j] = 0.5 * h * fu[j]
