@@ -22,7 +22,7 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from sim.evaluate import evaluate  # noqa: E402
+from sim.evaluation import evaluate  # noqa: E402
 from sim.maneuvers.catalogue import MANEUVERS, maneuver_names  # noqa: E402
 from sim.omc import get_omc  # noqa: E402
 from sim.tire.tir_io import read_tir  # noqa: E402

@@ -1,7 +1,9 @@
 """``tireopt demo``: what the product does today, on the embedded default.
 
 Reads a shared tire, prints its facts and characteristic values, writes its
-pure-slip curves (PNG + CSV) and the CVs (JSON) to ``--out``.
+pure-slip curves (PNG + CSV) and the CVs (JSON) to ``--out``; then drives the
+default car on it through the default maneuver set and writes the OMC
+(``omc.json``, SI units) and the standard maneuver plots (``maneuvers/*.png``).
 """
 
 from __future__ import annotations
@@ -66,3 +68,29 @@ def demo_command(
     }
     (out / "cvs.json").write_text(json.dumps(cvs, indent=2))
     typer.echo(f"CVs: {out / 'cvs.json'}")
+    _vehicle_part(tire.to_batch(), tire_path, out)
+
+
+def _vehicle_part(batch, tire_path: Path, out: Path) -> None:
+    """Default car, default maneuvers: OMC table, ``omc.json`` and the standard plots."""
+    from analysis.maneuver_plots import write_standard_plots
+    from sim.maneuvers.catalogue import DEFAULT_MANEUVERS
+    from sim.maneuvers.runner import run_maneuvers
+    from sim.omc import extract, get_omc
+    from sim.vehicle.parameters import DEFAULT_VEHICLE
+
+    runs = run_maneuvers(batch, DEFAULT_VEHICLE, DEFAULT_MANEUVERS)
+    typer.echo(f"objective maneuver criteria ({DEFAULT_VEHICLE.name}):")
+    omc: dict[str, dict] = {}
+    for run in runs.values():
+        res = extract(run)
+        for j, name in enumerate(res.names):
+            d = get_omc(name)
+            v = float(res.values[0, j])
+            shown = f"{v * d.display_factor:12.4g}" if np.isfinite(v) else f"{'—':>12}"
+            typer.echo(f"  {name:<26} {shown} {d.display_unit:<16} {d.maneuver}")
+            omc[name] = {"value": v if np.isfinite(v) else None, "unit": d.unit,
+                         "missing": str(res.reasons[0, j]) or None}  # fmt: skip
+    (out / "omc.json").write_text(json.dumps(omc, indent=2))
+    plots = write_standard_plots(runs, out / "maneuvers", labels=[tire_path.stem])
+    typer.echo(f"OMC: {out / 'omc.json'}; maneuver plots: {len(plots)} in {out / 'maneuvers'}")

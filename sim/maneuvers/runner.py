@@ -72,7 +72,7 @@ def steer_for_ay(ramp: ManeuverRun, ay_target: float) -> tuple[np.ndarray, list[
     Linear interpolation between samples; NaN with a reason where a_y never
     reaches the target.
     """
-    ay = np.nan_to_num(ramp.signals["ay"], nan=-np.inf)
+    ay = np.nan_to_num(ramp.signals["ay"], nan=-1e300)  # NaN tails never cross
     dh = ramp.signals["delta_h"]
     above = ay >= ay_target
     hit = above.any(axis=1) & (ramp.status == STATUS_OK)
@@ -80,8 +80,10 @@ def steer_for_ay(ramp: ManeuverRun, ay_target: float) -> tuple[np.ndarray, list[
     kp = np.maximum(k - 1, 0)
     rows = np.arange(ay.shape[0])
     y0, y1 = ay[rows, kp], ay[rows, k]
-    w = np.where(y1 > y0, (ay_target - y0) / np.where(y1 > y0, y1 - y0, 1.0), 1.0)
-    w = np.clip(np.nan_to_num(w, nan=1.0, posinf=1.0, neginf=1.0), 0.0, 1.0)
+    rising = (y1 > y0) & hit
+    w = np.ones_like(y0)
+    w[rising] = (ay_target - y0[rising]) / (y1[rising] - y0[rising])
+    w = np.clip(w, 0.0, 1.0)
     out = np.where(hit, dh[rows, kp] + w * (dh[rows, k] - dh[rows, kp]), np.nan)
     speed_kmh = float(ramp.meta.get("speed", np.nan)) * 3.6
     reasons = [
@@ -145,8 +147,7 @@ def run_maneuvers(
         run = _simulate(tires, vehicle, m, dt_scale, np.where(ok, amp, 0.0), record)
         status = np.where(ok, run.status, STATUS_NOT_CALIBRATED)
         reasons = [
-            r if o else f"{m.name} not run: {w}"
-            for r, o, w in zip(run.reasons, ok, why, strict=True)
+            r if o else f"not run: {w}" for r, o, w in zip(run.reasons, ok, why, strict=True)
         ]
         signals = {k: np.where(ok[:, None], v, np.nan) for k, v in run.signals.items()}
         meta = dict(run.meta)

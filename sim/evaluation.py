@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sim.maneuvers.catalogue import DEFAULT_MANEUVERS
-from sim.maneuvers.runner import ManeuverSpec, resolve, run_maneuvers
+from sim.maneuvers.runner import STATUS_NOT_CALIBRATED, ManeuverSpec, resolve, run_maneuvers
 from sim.omc import extract, get_omc, omc_names
 from sim.tire.cv_translate import cv_to_mf
 from sim.tire.parameters import MFParameterBatch
@@ -37,8 +37,9 @@ class Evaluation:
     status:
         ``(B,)`` :data:`STATUS_OK` (every OMC present), :data:`STATUS_INFEASIBLE`
         (CVs not realisable; not simulated), :data:`STATUS_FAILED` (a maneuver
-        diverged: spin-out, NaN, lock-up) or :data:`STATUS_INCOMPLETE` (some
-        criteria could not be measured).
+        diverged: spin-out, NaN, stall, lock-up) or :data:`STATUS_INCOMPLETE` (some
+        criteria could not be measured, or a maneuver could not be run because its
+        amplitude target was out of reach).
     reasons:
         ``B`` strings, ``''`` for OK.
     missing:
@@ -146,7 +147,8 @@ def evaluate(
         failed = [""] * idx.size
         for name, run in runs.items():
             cols = [j for j, n in enumerate(names) if get_omc(n).maneuver == name]
-            for i in np.flatnonzero(run.status != 0):
+            diverged = (run.status != 0) & (run.status != STATUS_NOT_CALIBRATED)
+            for i in np.flatnonzero(diverged):
                 if not failed[i]:
                     failed[i] = f"{name}: {run.reasons[i]}"
             if not cols:
