@@ -1,0 +1,250 @@
+"""The optimizer interface shared by every strategy (GA, CMA-ES, DE): ask/tell with JSON state.
+
+A caller (a notebook, the service's coordinator) does::
+
+    opt = make_optimizer("ga", space, objective, settings={...}, seed=7)
+    while not opt.done:
+        x = opt.ask()                     # (n, d) design vectors in [lb, ub]
+        opt.tell(omc=simulate(x))         # or tell(fitness=err)
+        state = opt.to_json()             # any time: restore with optimizer_from_json(state)
+    opt.result()
+
+Nothing here knows about databases, HTTP or the simulator: designs are plain arrays, the
+fitness is :class:`Objective`'s error (or the caller's own numbers).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+#: Error contribution of one missing or non-finite OMC, per unit weight (see :class:`Objective`).
+MISSING_PENALTY = 1.0e6
+#: Error recorded for a told fitness that is NaN or infinite (a failed evaluation) [%].
+FAILED_ERROR = 1.0e12
+
+
+class SettingsError(ValueError):
+    """Invalid optimizer settings or problem definition; the message names the field."""
+
+
+@dataclass(frozen=True)
+class DesignSpace:
+    """Box of the design variables: names and bounds ``lb < ub`` (any units, SI in tireopt)."""
+
+    names: tuple[str, ...]
+    lb: np.ndarray
+    ub: np.ndarray
+
+    @classmethod
+    def from_bounds(cls, names: Sequence[str], lb: Sequence[float], ub: Sequence[float]):
+        """Validated design space; errors name the variable."""
+        names = tuple(str(n) for n in names)
+        lo = np.asarray(lb, dtype=float).reshape(-1)
+        hi = np.asarray(ub, dtype=float).reshape(-1)
+        if not names:
+            raise SettingsError("design_variables: at least one is needed")
+        if len(set(names)) != len(names):
+            raise SettingsError("design_variables: names must be unique")
+        if lo.shape != (len(names),) or hi.shape != (len(names),):
+            raise SettingsError(
+                f"design_variables: {len(names)} names but {lo.size} lb and {hi.size} ub"
+            )
+        for n, a, b in zip(names, lo, hi, strict=True):
+            if not (math.isfinite(a) and math.isfinite(b)):
+                raise SettingsError(f"design_variables.{n}: bounds must be finite")
+            if not a < b:
+                raise SettingsError(f"design_variables.{n}: lb ({a:g}) must be < ub ({b:g})")
+        return cls(names, lo, hi)
+
+    @property
+    def dim(self) -> int:
+        """Number of design variables d."""
+        return len(self.names)
+
+    def to_dict(self) -> dict:
+        return {"names": list(self.names), "lb": self.lb.tolist(), "ub": self.ub.tolist()}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> DesignSpace:
+        return cls.from_bounds(d["names"], d["lb"], d["ub"])
+
+
+@dataclass(frozen=True)
+class Objective:
+    """The method's error ``Err = Σ_i |(OMC_i − target_i)/(OMC_max,i − OMC_min,i)| · w_i · 100``.
+
+    ``ranges`` (``OMC_max − OMC_min`` per criterion) are the caller's or, if ``None``, measured
+    on the first told generation (:meth:`with_ranges_from`): max − min over its finite values;
+    a criterion with zero spread there falls back to ``max(|target|, 1e-12)``.
+
+    A missing (NaN) or non-finite OMC contributes :data:`MISSING_PENALTY` · w_i instead of its
+    term, so an individual with a missing criterion ranks behind every individual whose
+    criteria are all present unless those are off by 10⁴ ranges.
+    """
+
+    targets: np.ndarray
+    weights: np.ndarray
+    ranges: np.ndarray | None = None
+    names: tuple[str, ...] = ()
+
+    @classmethod
+    def create(cls, targets, weights=None, ranges=None, names=()) -> Objective:
+        """Validated objective; errors name the criterion."""
+        t = np.asarray(targets, dtype=float).reshape(-1)
+        k = t.size
+        names = tuple(names) or tuple(f"omc[{i}]" for i in range(k))
+        w = np.ones(k) if weights is None else np.asarray(weights, dtype=float).reshape(-1)
+        if len(names) != k or w.shape != (k,):
+            raise SettingsError(f"targets: {k} targets, {len(names)} names, {w.size} weights")
+        for n, ti, wi in zip(names, t, w, strict=True):
+            if not math.isfinite(ti):
+                raise SettingsError(f"targets.{n}: target must be finite")
+            if not (math.isfinite(wi) and wi >= 0):
+                raise SettingsError(f"targets.{n}: weight must be >= 0 (got {wi:g})")
+        if not np.any(w > 0):
+            raise SettingsError("targets: at least one weight must be > 0")
+        r = None
+        if ranges is not None:
+            r = np.asarray(ranges, dtype=float).reshape(-1)
+            if r.shape != (k,):
+                raise SettingsError(f"targets: {k} targets but {r.size} ranges")
+            for n, ri in zip(names, r, strict=True):
+                if not (math.isfinite(ri) and ri > 0):
+                    raise SettingsError(f"targets.{n}: range must be > 0 (got {ri:g})")
+        return cls(t, w, r, names)
+
+    def with_ranges_from(self, omc: np.ndarray) -> Objective:
+        """This objective with ranges measured on ``omc`` (n, k) if it has none."""
+        if self.ranges is not None:
+            return self
+        x = np.asarray(omc, dtype=float)
+        with np.errstate(invalid="ignore"):
+            finite = np.where(np.isfinite(x), x, np.nan)
+            spread = np.nanmax(finite, axis=0) - np.nanmin(finite, axis=0)
+        fallback = np.maximum(np.abs(self.targets), 1e-12)
+        ok = np.isfinite(spread) & (spread > 0)
+        return Objective(self.targets, self.weights, np.where(ok, spread, fallback), self.names)
+
+    def error(self, omc: np.ndarray) -> np.ndarray:
+        """``Err`` [%] of each row of ``omc`` (n, k); needs ranges."""
+        if self.ranges is None:
+            raise ValueError("Objective.error: ranges are not set (call with_ranges_from first)")
+        x = np.atleast_2d(np.asarray(omc, dtype=float))
+        if x.shape[1] != self.targets.size:
+            raise ValueError(f"omc: expected {self.targets.size} columns, got {x.shape[1]}")
+        term = np.abs((x - self.targets) / self.ranges) * self.weights * 100.0
+        term = np.where(np.isfinite(term), term, MISSING_PENALTY * self.weights)
+        return term.sum(axis=1)
+
+    def to_dict(self) -> dict:
+        return {
+            "targets": self.targets.tolist(),
+            "weights": self.weights.tolist(),
+            "ranges": None if self.ranges is None else self.ranges.tolist(),
+            "names": list(self.names),
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> Objective:
+        r = d["ranges"]
+        return cls(
+            np.array(d["targets"], dtype=float),
+            np.array(d["weights"], dtype=float),
+            None if r is None else np.array(r, dtype=float),
+            tuple(d["names"]),
+        )
+
+
+@dataclass
+class GenerationRecord:
+    """One generation of the history (told values)."""
+
+    generation: int
+    evaluations: int  #: cumulative number of evaluated designs
+    best_error: float
+    median_error: float
+    population: int
+    mutation_rate: float | None = None
+
+
+@dataclass
+class OptimizationResult:
+    """Outcome: the best design, its error and OMC, why the run stopped, the history."""
+
+    strategy: str
+    best_x: np.ndarray
+    best_error: float
+    best_omc: np.ndarray | None
+    generations: int
+    evaluations: int
+    stop_reason: str | None
+    history: list[GenerationRecord] = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        return {
+            "strategy": self.strategy,
+            "best_x": self.best_x.tolist(),
+            "best_error": self.best_error,
+            "best_omc": None if self.best_omc is None else self.best_omc.tolist(),
+            "generations": self.generations,
+            "evaluations": self.evaluations,
+            "stop_reason": self.stop_reason,
+            "history": [asdict(h) for h in self.history],
+        }
+
+
+class Optimizer(ABC):
+    """ask/tell optimizer over a :class:`DesignSpace`, minimising :class:`Objective` error."""
+
+    strategy: str = ""
+
+    @abstractmethod
+    def ask(self) -> np.ndarray:
+        """The next batch of design vectors, shape (n, d), inside [lb, ub]."""
+
+    @abstractmethod
+    def tell(self, fitness: np.ndarray | None = None, omc: np.ndarray | None = None) -> None:
+        """Results of the last :meth:`ask`: errors (n,) and/or the OMC (n, k).
+
+        With ``omc`` only, the errors are the objective's; with ``fitness`` they are the
+        caller's (``omc`` is then only recorded). NaN/inf errors count as
+        :data:`FAILED_ERROR`.
+        """
+
+    @property
+    @abstractmethod
+    def done(self) -> bool:
+        """True once a stop criterion fired."""
+
+    @abstractmethod
+    def result(self) -> OptimizationResult:
+        """Best design so far and the run's history."""
+
+    @abstractmethod
+    def state(self) -> dict:
+        """The whole state as JSON-compatible data (see :meth:`to_json`)."""
+
+    def to_json(self) -> str:
+        """The whole optimizer state; :func:`ga.factory.optimizer_from_json` restores it."""
+        return json.dumps({"strategy": self.strategy, **self.state()})
+
+    # helper for subclasses
+    def _fitness(self, objective: Objective | None, fitness, omc) -> tuple[np.ndarray, Objective]:
+        """Errors of the told batch; measures the objective's ranges on the first call."""
+        if fitness is None and omc is None:
+            raise ValueError("tell: give fitness or omc")
+        if fitness is None:
+            if objective is None:
+                raise ValueError("tell(omc=...): the optimizer has no objective")
+            if objective.ranges is None:
+                objective = objective.with_ranges_from(omc)
+            err = objective.error(omc)
+        else:  # the caller's own errors rank; omc (if given) is only recorded
+            err = np.asarray(fitness, dtype=float).reshape(-1)
+        return np.where(np.isfinite(err), err, FAILED_ERROR), objective

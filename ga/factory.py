@@ -1,0 +1,46 @@
+"""One constructor for every strategy, and restoring any optimizer from its JSON state."""
+
+from __future__ import annotations
+
+import json
+
+from ga.base import DesignSpace, Objective, Optimizer, SettingsError
+
+STRATEGIES = ("ga", "cmaes", "de")
+
+
+def _class(strategy: str) -> type:
+    """The class of a known strategy (imported on demand: CMA-ES pulls in ``cma``)."""
+    if strategy == "ga":
+        from ga.genetic import GeneticAlgorithm
+
+        return GeneticAlgorithm
+    if strategy == "cmaes":
+        from ga.cmaes import CMAESOptimizer
+
+        return CMAESOptimizer
+    from ga.differential_evolution import DEOptimizer
+
+    return DEOptimizer
+
+
+def make_optimizer(
+    strategy: str,
+    space: DesignSpace,
+    objective: Objective | None = None,
+    settings: dict | None = None,
+    seed: int = 0,
+) -> Optimizer:
+    """An optimizer of ``strategy`` ("ga", "cmaes" or "de"); the caller need not care which."""
+    if strategy not in STRATEGIES:
+        raise SettingsError(f"strategy: unknown '{strategy}'; known: {', '.join(STRATEGIES)}")
+    return _class(strategy)(space, objective, settings, seed)
+
+
+def optimizer_from_json(text: str | dict) -> Optimizer:
+    """Restore the optimizer saved by :meth:`Optimizer.to_json` exactly."""
+    state = json.loads(text) if isinstance(text, str) else dict(text)
+    strategy = state.get("strategy")
+    if strategy not in STRATEGIES:
+        raise SettingsError(f"strategy: unknown '{strategy}'; known: {', '.join(STRATEGIES)}")
+    return _class(strategy).from_state(state)

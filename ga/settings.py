@@ -1,0 +1,71 @@
+"""Settings of the method's genetic algorithm (the names are the API's too).
+
+Defaults are the method's: 16-bit coding, Sobol-scrambled initial population of 120,
+elitist survival among parents and children, 4-point crossover with probability 1,
+bit-flip mutation with a rate and a population size that shrink with the error
+
+    p_M(t+1) = (p_M0 − p_Mmin) · (Err(t)/Err0)^β + p_Mmin        (p_M0 = 0.1, p_Mmin = 0, β = 0.5)
+    N(t+1)   = (N0 − N_min) · (Err(t)/Err0)^α + N_min             (N0 = 120, N_min = 70, α = 0.5)
+
+(Err(t): best error of generation t, Err0: of generation 0), and three stop criteria —
+fitness (best Err < ``target_error`` = 1 %), derivative (best Err improved by less than
+``derivative_tol`` = 0.05 over ``derivative_window`` = 4 generations) and time
+(``max_generations`` = 100, optionally ``max_wall_s``) — whichever fires first.
+"""
+
+from __future__ import annotations
+
+from typing import Literal, Self
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from ga.base import SettingsError
+
+
+class GASettings(BaseModel):
+    """Validated GA settings; unknown names are an error."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    pop0: int = Field(120, ge=2, le=100_000, description="Initial population N0 (Sobol)")
+    pop_min: int = Field(70, ge=2, description="Minimum population N_min")
+    alpha: float = Field(0.5, ge=0, description="Exponent α of the population schedule")
+    bits: int = Field(16, ge=1, le=30, description="Bits per design variable")
+    coding: Literal["gray", "binary"] = Field(
+        "gray", description="Bit coding of the integer grid (reflected Gray or plain binary)"
+    )
+    n_crossover_points: int = Field(4, ge=1, description="Cut points of the n-point crossover")
+    p_crossover: float = Field(1.0, ge=0, le=1, description="Crossover probability per pair")
+    p_mutation0: float = Field(0.1, ge=0, le=1, description="Initial mutation rate p_M0")
+    p_mutation_min: float = Field(0.0, ge=0, le=1, description="Minimum mutation rate p_Mmin")
+    mutation_unit: Literal["variable", "bit"] = Field(
+        "variable",
+        description="p_M per design variable (one of its bits flips) or per bit",
+    )
+    beta: float = Field(0.5, ge=0, description="Exponent β of the mutation schedule")
+    max_generations: int = Field(100, ge=1, description="Time criterion: generations (incl. 0)")
+    target_error: float = Field(1.0, ge=0, description="Fitness criterion: best Err < this [%]")
+    derivative_tol: float = Field(0.05, ge=0, description="Derivative criterion tolerance [%]")
+    derivative_window: int = Field(4, ge=1, description="Derivative criterion window [gen.]")
+    max_wall_s: float | None = Field(None, gt=0, description="Optional wall-clock limit [s]")
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Self:
+        if self.pop_min > self.pop0:
+            raise ValueError(f"pop_min: {self.pop_min} must be <= pop0 ({self.pop0})")
+        if self.p_mutation_min > self.p_mutation0:
+            raise ValueError(
+                f"p_mutation_min: {self.p_mutation_min} must be <= p_mutation0 ({self.p_mutation0})"
+            )
+        return self
+
+    @classmethod
+    def validated(cls, data: dict | None) -> GASettings:
+        """Settings from a mapping; one-line :class:`SettingsError` naming the field."""
+        try:
+            return cls.model_validate(data or {})
+        except ValidationError as exc:
+            err = exc.errors()[0]
+            msg = err["msg"].removeprefix("Value error, ")
+            loc = ".".join(str(x) for x in err["loc"])
+            raise SettingsError(f"settings.{loc}: {msg}" if loc else f"settings.{msg}") from None
