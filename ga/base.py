@@ -123,10 +123,12 @@ class Objective:
         """This objective with ranges measured on ``omc`` (n, k) if it has none."""
         if self.ranges is not None:
             return self
-        x = np.asarray(omc, dtype=float)
+        x = np.atleast_2d(np.asarray(omc, dtype=float))
+        finite = np.isfinite(x)
+        hi = np.where(finite, x, -np.inf).max(axis=0)
+        lo = np.where(finite, x, np.inf).min(axis=0)
         with np.errstate(invalid="ignore"):
-            finite = np.where(np.isfinite(x), x, np.nan)
-            spread = np.nanmax(finite, axis=0) - np.nanmin(finite, axis=0)
+            spread = hi - lo  # inf - inf = nan where a criterion is missing everywhere
         fallback = np.maximum(np.abs(self.targets), 1e-12)
         ok = np.isfinite(spread) & (spread > 0)
         return Objective(self.targets, self.weights, np.where(ok, spread, fallback), self.names)
@@ -229,6 +231,11 @@ class Optimizer(ABC):
     @abstractmethod
     def state(self) -> dict:
         """The whole state as JSON-compatible data (see :meth:`to_json`)."""
+
+    @classmethod
+    @abstractmethod
+    def from_state(cls, state: dict) -> Optimizer:
+        """The optimizer :meth:`state` describes, exactly (continues bit-identically)."""
 
     def to_json(self) -> str:
         """The whole optimizer state; :func:`ga.factory.optimizer_from_json` restores it."""

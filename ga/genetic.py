@@ -33,28 +33,7 @@ from ga.base import (
 from ga.operators import mating_pairs, mutate, n_point_crossover, survivors
 from ga.schedules import mutation_rate, population_size
 from ga.settings import GASettings
-
-STOP_FITNESS, STOP_DERIVATIVE, STOP_GENERATIONS, STOP_WALL = (
-    "fitness",
-    "derivative",
-    "max_generations",
-    "max_wall_s",
-)
-
-
-def _floats(a: np.ndarray | None) -> list | None:
-    """JSON-safe nested list: non-finite values become ``None``."""
-    if a is None:
-        return None
-    out = a.astype(object)
-    out[~np.isfinite(a)] = None
-    return out.tolist()
-
-
-def _unfloats(x: list | None) -> np.ndarray | None:
-    if x is None:
-        return None
-    return np.array(x, dtype=float)  # None -> nan
+from ga.stopping import json_floats, stop_reason, unjson_floats
 
 
 class GeneticAlgorithm(Optimizer):
@@ -176,21 +155,8 @@ class GeneticAlgorithm(Optimizer):
         ))  # fmt: skip
         self.pending = None
         self.generation += 1
-        self.stop_reason = self._stop()
-
-    def _stop(self) -> str | None:
-        s = self.settings
-        best = self.history[-1].best_error
-        if best < s.target_error:
-            return STOP_FITNESS
-        w = s.derivative_window
-        if len(self.history) > w and self.history[-1 - w].best_error - best < s.derivative_tol:
-            return STOP_DERIVATIVE
-        if self.generation >= s.max_generations:
-            return STOP_GENERATIONS
-        if s.max_wall_s is not None and self.elapsed() >= s.max_wall_s:
-            return STOP_WALL
-        return None
+        self.stop_reason = stop_reason(self.history, self.generation, self.settings,
+                                       self.elapsed())  # fmt: skip
 
     def elapsed(self) -> float:
         """Wall-clock seconds of this run, summed over resumed sessions."""
@@ -222,8 +188,8 @@ class GeneticAlgorithm(Optimizer):
             "seed": self.seed,
             "generation": self.generation,
             "codes": None if self.codes is None else self.codes.tolist(),
-            "errors": _floats(self.errors),
-            "omc": _floats(self.omc),
+            "errors": json_floats(self.errors),
+            "omc": json_floats(self.omc),
             "pending": None if self.pending is None else self.pending.tolist(),
             "pending_size": self.pending_size,
             "pending_rate": self.pending_rate,
@@ -247,7 +213,7 @@ class GeneticAlgorithm(Optimizer):
             return None if x is None else np.array(x, dtype=np.uint32).reshape(-1, opt.space.dim)
 
         opt.codes, opt.pending = codes(state["codes"]), codes(state["pending"])
-        opt.errors, opt.omc = _unfloats(state["errors"]), _unfloats(state["omc"])
+        opt.errors, opt.omc = unjson_floats(state["errors"]), unjson_floats(state["omc"])
         opt.pending_size, opt.pending_rate = state["pending_size"], state["pending_rate"]
         opt.err0, opt.evaluations = state["err0"], state["evaluations"]
         opt.history = [GenerationRecord(**h) for h in state["history"]]

@@ -17,15 +17,13 @@ from __future__ import annotations
 
 from typing import Literal, Self
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import Field, model_validator
 
-from ga.base import SettingsError
+from ga.stopping import StopSettings
 
 
-class GASettings(BaseModel):
-    """Validated GA settings; unknown names are an error."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
+class GASettings(StopSettings):
+    """Validated GA settings (and the stop settings of :class:`StopSettings`)."""
 
     pop0: int = Field(120, ge=2, le=100_000, description="Initial population N0 (Sobol)")
     pop_min: int = Field(70, ge=2, description="Minimum population N_min")
@@ -43,11 +41,6 @@ class GASettings(BaseModel):
         description="p_M per design variable (one of its bits flips) or per bit",
     )
     beta: float = Field(0.5, ge=0, description="Exponent β of the mutation schedule")
-    max_generations: int = Field(100, ge=1, description="Time criterion: generations (incl. 0)")
-    target_error: float = Field(1.0, ge=0, description="Fitness criterion: best Err < this [%]")
-    derivative_tol: float = Field(0.05, ge=0, description="Derivative criterion tolerance [%]")
-    derivative_window: int = Field(4, ge=1, description="Derivative criterion window [gen.]")
-    max_wall_s: float | None = Field(None, gt=0, description="Optional wall-clock limit [s]")
 
     @model_validator(mode="after")
     def _consistent(self) -> Self:
@@ -58,14 +51,3 @@ class GASettings(BaseModel):
                 f"p_mutation_min: {self.p_mutation_min} must be <= p_mutation0 ({self.p_mutation0})"
             )
         return self
-
-    @classmethod
-    def validated(cls, data: dict | None) -> GASettings:
-        """Settings from a mapping; one-line :class:`SettingsError` naming the field."""
-        try:
-            return cls.model_validate(data or {})
-        except ValidationError as exc:
-            err = exc.errors()[0]
-            msg = err["msg"].removeprefix("Value error, ")
-            loc = ".".join(str(x) for x in err["loc"])
-            raise SettingsError(f"settings.{loc}: {msg}" if loc else f"settings.{msg}") from None

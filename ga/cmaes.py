@@ -1,0 +1,282 @@
+"""CMA-ES (pycma's ``CMAEvolutionStrategy``) behind the :class:`~ga.base.Optimizer` interface.
+
+The strategy searches normalised coordinates u ∈ [0, 1]^d, ``x = lb + u (ub − lb)``, from the
+box centre (or ``x0``) with step size ``sigma0`` (in u) and pycma's own bound handling
+(``'bounds': [0, 1]``, ``BoundTransform``), so every asked design is inside the box. pycma's
+normal deviates come from a private ``np.random.default_rng(seed)`` (option ``randn``, with
+``seed=nan``), so numpy's global random state is neither used nor changed.
+
+Stop criteria are the GA's (:mod:`ga.settings`), checked after every tell in this order:
+fitness (best Err < ``target_error``), derivative (best Err improved by less than
+``derivative_tol`` over ``derivative_window`` generations), ``max_generations`` (generation 0
+included), ``max_wall_s`` (wall-clock seconds summed over resumed sessions). pycma's own
+criteria on f, budget and time (``tolfun``, ``tolfunhist``, ``tolstagnation``,
+``tolflatfitness``, ``maxiter``, ...) are switched off: they would, e.g., end the run after one
+generation in which every simulation failed (flat f). Its criteria on a degenerate search
+distribution (``tolx``, ``tolxstagnation``, ``tolfacupx``, ``tolupsigma``, ``tolconditioncov``)
+stay and, if one fires first, the stop reason is ``"cma:<criterion>"``.
+
+Exact resume by deterministic replay: the state keeps the seed, the settings and every told
+error vector; :meth:`CMAESOptimizer.from_state` rebuilds the pycma object by replaying
+ask/tell without evaluations (no pickle, so restoring a stored state cannot execute code) and
+checks a running SHA-256 of all asked designs, so a pycma version that samples differently is
+an error instead of a silently different run.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import time
+from typing import Self
+
+import cma
+import numpy as np
+from pydantic import Field
+
+from ga.base import (
+    DesignSpace,
+    GenerationRecord,
+    Objective,
+    OptimizationResult,
+    Optimizer,
+    SettingsError,
+)
+from ga.stopping import StopSettings, json_floats, stop_reason, unjson_floats
+
+
+class CMAESSettings(StopSettings):
+    """Validated CMA-ES settings; unknown names are an error."""
+
+    popsize: int | None = Field(None, ge=2, description="λ; None: pycma's 4 + ⌊3 ln d⌋")
+    sigma0: float = Field(0.25, gt=0, le=1, description="Initial step size in u ∈ [0, 1]^d")
+    x0: list[float] | None = Field(None, description="Start design (x units); None: box centre")
+
+
+class _Randn:
+    """pycma's ``randn(lam, N)`` from a private generator (numpy's global state untouched)."""
+
+    def __init__(self, rng: np.random.Generator) -> None:
+        self._rng = rng
+
+    def __call__(self, *shape: int) -> np.ndarray:
+        return self._rng.standard_normal(shape)
+
+
+def _cma_options(popsize: int, seed: int) -> dict:
+    """pycma options: box [0, 1]^d, private randomness, quiet, only degeneracy stops."""
+    return {
+        "bounds": [0, 1],
+        "popsize": popsize,
+        "randn": _Randn(np.random.default_rng(seed)),
+        "seed": np.nan,  # "do nothing": never reseed numpy's global generator
+        "verbose": -9,
+        "verb_log": 0,  # no outcmaes/ files
+        "verb_disp": 0,
+        "signals_filename": "",  # never read cma_signals.in from the working directory
+        "maxiter": np.inf,  # progress and budget criteria are ours
+        "maxfevals": np.inf,
+        "timeout": np.inf,
+        "ftarget": -np.inf,
+        "tolfun": 0,  # flat f (e.g. a generation of failed simulations) must not end the run
+        "tolfunhist": 0,
+        "tolstagnation": np.inf,
+        "tolflatfitness": np.inf,
+    }
+
+
+def _chain(digest: str, u: np.ndarray) -> str:
+    """Running SHA-256 over the asked designs (checks the replay)."""
+    h = hashlib.sha256(digest.encode())
+    h.update(np.ascontiguousarray(u, dtype="<f8").tobytes())
+    return h.hexdigest()
+
+
+class CMAESOptimizer(Optimizer):
+    """CMA-ES over a :class:`DesignSpace`, minimising the :class:`Objective` error.
+
+    Parameters
+    ----------
+    space:
+        Design variables and bounds.
+    objective:
+        The error of told OMC (optional if the caller tells errors itself).
+    settings:
+        :class:`CMAESSettings` or a mapping of its fields (validated; errors name the field).
+    seed:
+        Integer >= 0; seeds the private generator of pycma's normal deviates.
+    """
+
+    strategy = "cmaes"
+
+    def __init__(
+        self,
+        space: DesignSpace,
+        objective: Objective | None = None,
+        settings: CMAESSettings | dict | None = None,
+        seed: int = 0,
+    ) -> None:
+        s = settings if isinstance(settings, CMAESSettings) else CMAESSettings.validated(settings)
+        d = space.dim
+        if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+            raise SettingsError(f"seed: must be an integer >= 0 (got {seed!r})")
+        width = space.ub - space.lb
+        if s.x0 is None:
+            u0 = np.full(d, 0.5)
+        else:
+            x0 = np.asarray(s.x0, dtype=float)
+            if x0.shape != (d,):
+                raise SettingsError(f"settings.x0: {d} values needed, got {x0.size}")
+            if np.any(x0 < space.lb) or np.any(x0 > space.ub):
+                raise SettingsError("settings.x0: must lie within [lb, ub]")
+            u0 = (x0 - space.lb) / width
+        self.space = space
+        self.objective = objective
+        self.settings = s.model_copy(update={"popsize": s.popsize or 4 + int(3 * math.log(d))})
+        self.seed = int(seed)
+        self.generation = 0  # the generation the next ask creates
+        self.evaluations = 0
+        self.history: list[GenerationRecord] = []
+        self.stop_reason: str | None = None
+        self.best_x: np.ndarray | None = None
+        self.best_error = math.inf
+        self.best_omc: np.ndarray | None = None
+        self._es = cma.CMAEvolutionStrategy(
+            u0, s.sigma0, _cma_options(self.settings.popsize, self.seed)
+        )
+        self._told: list[list[float]] = []  # every told error vector (the replay log)
+        self._pending: list[np.ndarray] | None = None  # pycma's asked solutions, not yet told
+        self._digest = ""
+        self._elapsed = 0.0
+        self._t0 = time.perf_counter()
+
+    # ------------------------------------------------------------------ ask / tell
+    @property
+    def done(self) -> bool:
+        return self.stop_reason is not None
+
+    def _to_x(self, u: np.ndarray) -> np.ndarray:
+        return np.clip(self.space.lb + u * (self.space.ub - self.space.lb),
+                       self.space.lb, self.space.ub)  # fmt: skip
+
+    def _sample(self) -> None:
+        self._pending = self._es.ask()
+        self._digest = _chain(self._digest, np.array(self._pending))
+
+    def _update(self, err: np.ndarray) -> dict:
+        """pycma's tell and termination check (the one step the replay repeats)."""
+        self._es.tell(self._pending, err)
+        self._pending = None
+        return self._es.stop()
+
+    def ask(self) -> np.ndarray:
+        """The next generation's designs (λ, d) inside [lb, ub]; repeated asks give the same."""
+        if self.done:
+            raise RuntimeError(f"ask: the run has stopped ({self.stop_reason})")
+        if self._pending is None:
+            self._sample()
+        return self._to_x(np.array(self._pending))
+
+    def tell(self, fitness: np.ndarray | None = None, omc: np.ndarray | None = None) -> None:
+        """Results of the last :meth:`ask` (errors (λ,) and/or OMC (λ, k))."""
+        if self._pending is None:
+            raise RuntimeError("tell: nothing was asked")
+        err, self.objective = self._fitness(self.objective, fitness, omc)
+        n = len(self._pending)
+        if err.shape != (n,):
+            raise ValueError(f"tell: expected {n} results, got {err.size}")
+        told_omc = None if omc is None else np.atleast_2d(np.asarray(omc, dtype=float))
+        if told_omc is not None and told_omc.shape[0] != n:
+            raise ValueError(f"tell: expected {n} OMC rows, got {told_omc.shape[0]}")
+        x = self._to_x(np.array(self._pending))
+        i = int(np.argmin(err))
+        if err[i] < self.best_error:
+            self.best_x, self.best_error = x[i].copy(), float(err[i])
+            self.best_omc = None if told_omc is None else told_omc[i].copy()
+        cma_stop = self._update(err)
+        self._told.append(err.tolist())
+        self.evaluations += n
+        self.history.append(GenerationRecord(
+            self.generation, self.evaluations, self.best_error, float(np.median(err)), n, None
+        ))  # fmt: skip
+        self.generation += 1
+        self.stop_reason = stop_reason(
+            self.history, self.generation, self.settings, self.elapsed()
+        ) or (f"cma:{','.join(cma_stop)}" if cma_stop else None)
+
+    def elapsed(self) -> float:
+        """Wall-clock seconds of this run, summed over resumed sessions."""
+        return self._elapsed + time.perf_counter() - self._t0
+
+    # ------------------------------------------------------------------ results
+    def result(self) -> OptimizationResult:
+        if self.best_x is None:
+            raise RuntimeError("result: no generation has been told")
+        return OptimizationResult(
+            self.strategy, self.best_x.copy(), self.best_error,
+            None if self.best_omc is None else self.best_omc.copy(), len(self.history),
+            self.evaluations, self.stop_reason, list(self.history),
+        )  # fmt: skip
+
+    @property
+    def sigma(self) -> float:
+        """Current overall step size (in u)."""
+        return float(self._es.sigma)
+
+    # ------------------------------------------------------------------ state
+    def state(self) -> dict:
+        return {
+            "version": 1,
+            "space": self.space.to_dict(),
+            "objective": None if self.objective is None else self.objective.to_dict(),
+            "settings": self.settings.model_dump(),
+            "seed": self.seed,
+            "cma_version": cma.__version__,
+            "told": [list(f) for f in self._told],
+            "pending": self._pending is not None,
+            "ask_digest": self._digest,
+            "generation": self.generation,
+            "evaluations": self.evaluations,
+            "best_x": None if self.best_x is None else self.best_x.tolist(),
+            "best_error": None if self.best_x is None else self.best_error,
+            "best_omc": json_floats(self.best_omc),
+            "history": [vars(h) for h in self.history],
+            "stop_reason": self.stop_reason,
+            "elapsed_s": self.elapsed(),
+        }
+
+    @classmethod
+    def from_state(cls, state: dict) -> Self:
+        """Restore from :meth:`state` (e.g. ``json.loads(opt.to_json())``) by replaying pycma.
+
+        Raises
+        ------
+        ValueError
+            If the replay does not reproduce the asked designs (e.g. another pycma version).
+        """
+        if state.get("strategy", cls.strategy) != cls.strategy:
+            raise ValueError(f"from_state: a '{state['strategy']}' state, not '{cls.strategy}'")
+        obj = state["objective"]
+        opt = cls(DesignSpace.from_dict(state["space"]),
+                  None if obj is None else Objective.from_dict(obj),
+                  CMAESSettings.validated(state["settings"]), state["seed"])  # fmt: skip
+        for err in state["told"]:
+            opt._sample()
+            opt._update(np.array(err, dtype=float))
+        if state["pending"]:
+            opt._sample()
+        if opt._digest != state["ask_digest"]:
+            raise ValueError(
+                f"from_state: replaying with cma {cma.__version__} does not reproduce the asked "
+                f"designs of the stored run (cma {state['cma_version']})"
+            )
+        opt._told = [list(map(float, f)) for f in state["told"]]
+        opt.generation, opt.evaluations = state["generation"], state["evaluations"]
+        if state["best_x"] is not None:
+            opt.best_x = np.array(state["best_x"], dtype=float)
+            opt.best_error = float(state["best_error"])
+        opt.best_omc = unjson_floats(state["best_omc"])
+        opt.history = [GenerationRecord(**h) for h in state["history"]]
+        opt.stop_reason = state["stop_reason"]
+        opt._elapsed = float(state["elapsed_s"])
+        return opt

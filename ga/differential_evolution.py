@@ -1,0 +1,264 @@
+"""Differential evolution (Storn & Price 1997) behind the :class:`~ga.base.Optimizer` interface.
+
+Classic DE/rand/1/bin or DE/best/1/bin in normalised coordinates u ∈ [0, 1]^d
+(``x = lb + u (ub − lb)``; DE is invariant to this per-coordinate affine map):
+
+* generation 0: ``popsize`` points of a scrambled Sobol sequence (``scipy.stats.qmc.Sobol``,
+  ``rng=default_rng([seed, 0])``; the prefix of a 2^m draw, as the GA does);
+* generation g ≥ 1, all individuals at once: mutant ``v_i = b_i + F (x_r2 − x_r3)`` with
+  ``b_i = x_r1`` (rand) or the population's best (best), r1, r2, r3 distinct and ≠ i;
+  binomial crossover with rate ``CR`` and one forced coordinate ``j_rand``; coordinates outside
+  [0, 1] are **reflected** back (repeatedly, a triangle wave), not clipped: clipping piles
+  trials onto the faces of the box and costs DE its diversity there, reflection keeps the
+  trial inside at the mirrored distance; greedy one-to-one selection, a trial replaces its
+  target if its error is not larger (≤, so the population can drift on plateaus).
+
+Generation g's randomness comes only from ``np.random.default_rng([seed, g])``, so the state is
+the population, its errors and the pending trials, and a run restored from
+:meth:`DEOptimizer.to_json` continues bit-identically. Stop criteria are the GA's
+(:mod:`ga.settings`): fitness, derivative, ``max_generations`` (generation 0 included),
+``max_wall_s``.
+
+Default population ``min(10 d, 120)``: Storn & Price's NP = 10·D, capped at the method's GA
+population of 120, so a DE generation is the same simulator batch as a GA generation and
+100 generations stay within the 12,000-evaluation race budget; for d > 12 the cap still
+gives NP ≥ 5·D up to d = 24, inside the 5·D–10·D range Storn & Price recommend.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Literal, Self
+
+import numpy as np
+from pydantic import Field
+from scipy.stats import qmc
+
+from ga.base import (
+    DesignSpace,
+    GenerationRecord,
+    Objective,
+    OptimizationResult,
+    Optimizer,
+    SettingsError,
+)
+from ga.stopping import StopSettings, json_floats, stop_reason, unjson_floats
+
+#: Default population cap: the method's GA population (one simulator batch per generation).
+POPSIZE_CAP = 120
+
+
+class DESettings(StopSettings):
+    """Validated DE settings; unknown names are an error."""
+
+    variant: Literal["rand/1/bin", "best/1/bin"] = Field("rand/1/bin", description="DE/x/1/bin")
+    popsize: int | None = Field(None, ge=4, description="NP; None: min(10 d, 120)")
+    F: float = Field(0.7, gt=0, le=2, description="Differential weight")
+    CR: float = Field(0.9, ge=0, le=1, description="Binomial crossover rate")
+
+
+def reflect(u: np.ndarray) -> np.ndarray:
+    """``u`` with coordinates outside [0, 1] mirrored back at the faces (repeatedly)."""
+    out = 1.0 - np.abs(1.0 - np.mod(u, 2.0))
+    return np.where((u < 0) | (u > 1), out, u)
+
+
+def trial_vectors(
+    pop: np.ndarray, errors: np.ndarray, F: float, CR: float, variant: str,
+    rng: np.random.Generator,
+) -> np.ndarray:  # fmt: skip
+    """DE/rand/1/bin or DE/best/1/bin trials (n, d) of population ``pop`` (n ≥ 4, in u).
+
+    Draws, in this order: an (n, n) key matrix whose row-wise order (own index last) picks
+    r1, r2, r3; the (n, d) crossover uniforms; the ``j_rand`` of each individual.
+    """
+    n, d = pop.shape
+    keys = rng.random((n, n))
+    np.fill_diagonal(keys, np.inf)
+    r = np.argsort(keys, axis=1, kind="stable")[:, :3]
+    if variant == "best/1/bin":
+        base, a, b = pop[np.argmin(errors)][None, :], pop[r[:, 0]], pop[r[:, 1]]
+    else:
+        base, a, b = pop[r[:, 0]], pop[r[:, 1]], pop[r[:, 2]]
+    mutant = base + F * (a - b)
+    cross = rng.random((n, d)) < CR
+    cross[np.arange(n), rng.integers(0, d, size=n)] = True
+    return reflect(np.where(cross, mutant, pop))
+
+
+class DEOptimizer(Optimizer):
+    """Differential evolution over a :class:`DesignSpace`, minimising the :class:`Objective` error.
+
+    Parameters
+    ----------
+    space:
+        Design variables and bounds.
+    objective:
+        The error of told OMC (optional if the caller tells errors itself).
+    settings:
+        :class:`DESettings` or a mapping of its fields (validated; errors name the field).
+    seed:
+        Integer >= 0; generation g uses ``default_rng([seed, g])``.
+    """
+
+    strategy = "de"
+
+    def __init__(
+        self,
+        space: DesignSpace,
+        objective: Objective | None = None,
+        settings: DESettings | dict | None = None,
+        seed: int = 0,
+    ) -> None:
+        s = settings if isinstance(settings, DESettings) else DESettings.validated(settings)
+        if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+            raise SettingsError(f"seed: must be an integer >= 0 (got {seed!r})")
+        self.space = space
+        self.objective = objective
+        self.settings = s.model_copy(
+            update={"popsize": s.popsize or min(10 * space.dim, POPSIZE_CAP)}
+        )
+        self.seed = int(seed)
+        self.generation = 0  # the generation the next ask creates
+        self.pop: np.ndarray | None = None  # population (n, d) in u
+        self.errors: np.ndarray | None = None
+        self.pending: np.ndarray | None = None  # asked, not yet told (n, d) in u
+        self.evaluations = 0
+        self.history: list[GenerationRecord] = []
+        self.stop_reason: str | None = None
+        self.best_x: np.ndarray | None = None
+        self.best_error = math.inf
+        self.best_omc: np.ndarray | None = None
+        self._elapsed = 0.0
+        self._t0 = time.perf_counter()
+
+    # ------------------------------------------------------------------ ask / tell
+    @property
+    def done(self) -> bool:
+        return self.stop_reason is not None
+
+    def _rng(self, g: int) -> np.random.Generator:
+        return np.random.default_rng([self.seed, g])
+
+    def _to_x(self, u: np.ndarray) -> np.ndarray:
+        return np.clip(self.space.lb + u * (self.space.ub - self.space.lb),
+                       self.space.lb, self.space.ub)  # fmt: skip
+
+    def _initial(self) -> np.ndarray:
+        n = self.settings.popsize
+        engine = qmc.Sobol(self.space.dim, scramble=True, rng=self._rng(0))
+        return engine.random_base2(max(1, math.ceil(math.log2(n))))[:n]
+
+    def ask(self) -> np.ndarray:
+        """The next generation's designs (n, d) inside [lb, ub]; repeated asks give the same."""
+        if self.done:
+            raise RuntimeError(f"ask: the run has stopped ({self.stop_reason})")
+        if self.pending is None:
+            if self.generation == 0:
+                self.pending = self._initial()
+            else:
+                s, rng = self.settings, self._rng(self.generation)
+                self.pending = trial_vectors(self.pop, self.errors, s.F, s.CR, s.variant, rng)
+        return self._to_x(self.pending)
+
+    def tell(self, fitness: np.ndarray | None = None, omc: np.ndarray | None = None) -> None:
+        """Results of the last :meth:`ask` (errors (n,) and/or OMC (n, k))."""
+        if self.pending is None:
+            raise RuntimeError("tell: nothing was asked")
+        err, self.objective = self._fitness(self.objective, fitness, omc)
+        n = self.pending.shape[0]
+        if err.shape != (n,):
+            raise ValueError(f"tell: expected {n} results, got {err.size}")
+        told_omc = None if omc is None else np.atleast_2d(np.asarray(omc, dtype=float))
+        if told_omc is not None and told_omc.shape[0] != n:
+            raise ValueError(f"tell: expected {n} OMC rows, got {told_omc.shape[0]}")
+        i = int(np.argmin(err))
+        if err[i] < self.best_error:
+            self.best_x, self.best_error = self._to_x(self.pending[i]), float(err[i])
+            self.best_omc = None if told_omc is None else told_omc[i].copy()
+        if self.pop is None:
+            self.pop, self.errors = self.pending, err
+        else:
+            better = err <= self.errors
+            self.pop = np.where(better[:, None], self.pending, self.pop)
+            self.errors = np.where(better, err, self.errors)
+        self.pending = None
+        self.evaluations += n
+        self.history.append(GenerationRecord(
+            self.generation, self.evaluations, self.best_error, float(np.median(self.errors)),
+            n, None,
+        ))  # fmt: skip
+        self.generation += 1
+        self.stop_reason = stop_reason(self.history, self.generation, self.settings, self.elapsed())
+
+    def elapsed(self) -> float:
+        """Wall-clock seconds of this run, summed over resumed sessions."""
+        return self._elapsed + time.perf_counter() - self._t0
+
+    # ------------------------------------------------------------------ results
+    def result(self) -> OptimizationResult:
+        if self.best_x is None:
+            raise RuntimeError("result: no generation has been told")
+        return OptimizationResult(
+            self.strategy, self.best_x.copy(), self.best_error,
+            None if self.best_omc is None else self.best_omc.copy(), len(self.history),
+            self.evaluations, self.stop_reason, list(self.history),
+        )  # fmt: skip
+
+    def population(self) -> tuple[np.ndarray, np.ndarray]:
+        """Current designs (n, d) and their errors (n,), in population order."""
+        if self.pop is None:
+            raise RuntimeError("population: no generation has been told")
+        return self._to_x(self.pop), self.errors.copy()
+
+    # ------------------------------------------------------------------ state
+    def state(self) -> dict:
+        def rows(a: np.ndarray | None) -> list | None:
+            return None if a is None else a.tolist()
+
+        return {
+            "version": 1,
+            "space": self.space.to_dict(),
+            "objective": None if self.objective is None else self.objective.to_dict(),
+            "settings": self.settings.model_dump(),
+            "seed": self.seed,
+            "generation": self.generation,
+            "population": rows(self.pop),
+            "errors": rows(self.errors),
+            "pending": rows(self.pending),
+            "evaluations": self.evaluations,
+            "best_x": rows(self.best_x),
+            "best_error": None if self.best_x is None else self.best_error,
+            "best_omc": json_floats(self.best_omc),
+            "history": [vars(h) for h in self.history],
+            "stop_reason": self.stop_reason,
+            "elapsed_s": self.elapsed(),
+        }
+
+    @classmethod
+    def from_state(cls, state: dict) -> Self:
+        """Restore an optimizer from :meth:`state` (e.g. ``json.loads(opt.to_json())``)."""
+        if state.get("strategy", cls.strategy) != cls.strategy:
+            raise ValueError(f"from_state: a '{state['strategy']}' state, not '{cls.strategy}'")
+        obj = state["objective"]
+        opt = cls(DesignSpace.from_dict(state["space"]),
+                  None if obj is None else Objective.from_dict(obj),
+                  DESettings.validated(state["settings"]), state["seed"])  # fmt: skip
+        d = opt.space.dim
+
+        def array(x: list | None, shape: tuple[int, ...]) -> np.ndarray | None:
+            return None if x is None else np.array(x, dtype=float).reshape(shape)
+
+        opt.generation = state["generation"]
+        opt.pop, opt.pending = array(state["population"], (-1, d)), array(state["pending"], (-1, d))
+        opt.errors = array(state["errors"], (-1,))
+        opt.evaluations = state["evaluations"]
+        if state["best_x"] is not None:
+            opt.best_x = np.array(state["best_x"], dtype=float)
+            opt.best_error = float(state["best_error"])
+        opt.best_omc = unjson_floats(state["best_omc"])
+        opt.history = [GenerationRecord(**h) for h in state["history"]]
+        opt.stop_reason = state["stop_reason"]
+        opt._elapsed = float(state["elapsed_s"])
+        return opt
