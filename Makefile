@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 OUT    ?= out/demo
 
-.PHONY: demo test lint bench bench-sim convergence docs clean venv
+.PHONY: demo test lint bench bench-sim race convergence docs clean venv
 
 venv: $(STAMP)
 
@@ -31,9 +31,13 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_tire.py
 	$(BIN)/python benchmarks/bench_sim.py
+	$(BIN)/python benchmarks/bench_ga.py
 
 bench-sim: $(STAMP)
 	$(BIN)/python benchmarks/bench_sim.py
+
+race: $(STAMP)
+	$(BIN)/python benchmarks/race_optimizers.py
 
 convergence: $(STAMP)
 	$(BIN)/python benchmarks/convergence_study.py

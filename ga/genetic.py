@@ -30,7 +30,7 @@ from ga.base import (
     OptimizationResult,
     Optimizer,
 )
-from ga.operators import mating_pairs, mutate, n_point_crossover, survivors
+from ga.operators import mating_pairs, mutate, n_point_crossover, survivors, tournament_pairs
 from ga.schedules import mutation_rate, population_size
 from ga.settings import GASettings
 from ga.stopping import json_floats, stop_reason, unjson_floats
@@ -115,7 +115,10 @@ class GeneticAlgorithm(Optimizer):
         p = mutation_rate(best, self.err0, s)
         rng = self._rng(self.generation)
         genes = enc.codes_to_bits(self.codes, s.bits, s.coding)
-        pairs = mating_pairs(genes.shape[0], n, rng)
+        if s.mating == "tournament":
+            pairs = tournament_pairs(self.errors, n, rng)
+        else:
+            pairs = mating_pairs(genes.shape[0], n, rng)
         c1, c2 = n_point_crossover(genes[pairs[:, 0]], genes[pairs[:, 1]],
                                    s.n_crossover_points, s.p_crossover, rng)  # fmt: skip
         children = np.concatenate([c1, c2])[:n] if n > 1 else c1[:n]

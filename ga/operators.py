@@ -21,6 +21,17 @@ def mating_pairs(n_parents: int, n_children: int, rng: np.random.Generator) -> n
     return order.reshape(m, 2)
 
 
+def tournament_pairs(
+    errors: np.ndarray, n_children: int, rng: np.random.Generator, size: int = 2
+) -> np.ndarray:
+    """Parent indices (m, 2), ``m = ceil(n_children/2)``, each the fittest of ``size`` drawn
+    uniformly with replacement (tournament selection; ties to the lower index)."""
+    m = (n_children + 1) // 2
+    cand = rng.integers(0, errors.size, size=(2 * m, size))
+    best = cand[np.arange(2 * m), np.argmin(errors[cand], axis=1)]
+    return best.reshape(m, 2)
+
+
 def n_point_crossover(
     a: np.ndarray, b: np.ndarray, n_points: int, p_crossover: float, rng: np.random.Generator
 ) -> tuple[np.ndarray, np.ndarray]:

@@ -40,6 +40,9 @@ class GASettings(StopSettings):
         "variable",
         description="p_M per design variable (one of its bits flips) or per bit",
     )
+    mating: Literal["random", "tournament"] = Field(
+        "random", description="Mating selection: uniform random pairs or binary tournaments"
+    )
     beta: float = Field(0.5, ge=0, description="Exponent β of the mutation schedule")
 
     @model_validator(mode="after")
