@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import math
+import time
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
@@ -241,17 +242,46 @@ class Optimizer(ABC):
         """The whole optimizer state; :func:`ga.factory.optimizer_from_json` restores it."""
         return json.dumps({"strategy": self.strategy, **self.state()})
 
-    # helper for subclasses
-    def _fitness(self, objective: Objective | None, fitness, omc) -> tuple[np.ndarray, Objective]:
-        """Errors of the told batch; measures the objective's ranges on the first call."""
+    # helpers for subclasses
+    _elapsed: float = 0.0  #: wall-clock seconds of earlier sessions (restored from the state)
+    _t0: float = 0.0  #: ``time.perf_counter()`` at construction or restore
+
+    def elapsed(self) -> float:
+        """Wall-clock seconds of this run, summed over resumed sessions."""
+        return self._elapsed + time.perf_counter() - self._t0
+
+    def _told_results(
+        self, objective: Objective | None, fitness, omc, n: int
+    ) -> tuple[np.ndarray, Objective | None, np.ndarray | None]:
+        """Errors (n,), objective (ranges measured on the first call) and OMC (n, k) of a tell.
+
+        With ``omc`` only, the errors are the objective's; with ``fitness`` they are the
+        caller's. NaN/inf errors become :data:`FAILED_ERROR`. Shapes are checked against the
+        ``n`` asked designs.
+        """
         if fitness is None and omc is None:
             raise ValueError("tell: give fitness or omc")
+        told_omc = None if omc is None else np.atleast_2d(np.asarray(omc, dtype=float))
+        if told_omc is not None and told_omc.shape[0] != n:
+            raise ValueError(f"tell: expected {n} OMC rows, got {told_omc.shape[0]}")
         if fitness is None:
             if objective is None:
                 raise ValueError("tell(omc=...): the optimizer has no objective")
             if objective.ranges is None:
-                objective = objective.with_ranges_from(omc)
-            err = objective.error(omc)
+                objective = objective.with_ranges_from(told_omc)
+            err = objective.error(told_omc)
         else:  # the caller's own errors rank; omc (if given) is only recorded
             err = np.asarray(fitness, dtype=float).reshape(-1)
-        return np.where(np.isfinite(err), err, FAILED_ERROR), objective
+        if err.shape != (n,):
+            raise ValueError(f"tell: expected {n} results, got {err.size}")
+        return np.where(np.isfinite(err), err, FAILED_ERROR), objective, told_omc
+
+    def _best_result(self, best_x, best_error: float, best_omc) -> OptimizationResult:
+        """The result record from the best design so far and the run's bookkeeping."""
+        if best_x is None:
+            raise RuntimeError("result: no generation has been told")
+        return OptimizationResult(
+            self.strategy, np.array(best_x, dtype=float), float(best_error),
+            None if best_omc is None else np.array(best_omc, dtype=float), len(self.history),
+            self.evaluations, self.stop_reason, list(self.history),
+        )  # fmt: skip

@@ -181,13 +181,8 @@ class CMAESOptimizer(Optimizer):
         """Results of the last :meth:`ask` (errors (λ,) and/or OMC (λ, k))."""
         if self._pending is None:
             raise RuntimeError("tell: nothing was asked")
-        err, self.objective = self._fitness(self.objective, fitness, omc)
         n = len(self._pending)
-        if err.shape != (n,):
-            raise ValueError(f"tell: expected {n} results, got {err.size}")
-        told_omc = None if omc is None else np.atleast_2d(np.asarray(omc, dtype=float))
-        if told_omc is not None and told_omc.shape[0] != n:
-            raise ValueError(f"tell: expected {n} OMC rows, got {told_omc.shape[0]}")
+        err, self.objective, told_omc = self._told_results(self.objective, fitness, omc, n)
         x = self._to_x(np.array(self._pending))
         i = int(np.argmin(err))
         if err[i] < self.best_error:
@@ -204,19 +199,9 @@ class CMAESOptimizer(Optimizer):
             self.history, self.generation, self.settings, self.elapsed()
         ) or (f"cma:{','.join(cma_stop)}" if cma_stop else None)
 
-    def elapsed(self) -> float:
-        """Wall-clock seconds of this run, summed over resumed sessions."""
-        return self._elapsed + time.perf_counter() - self._t0
-
     # ------------------------------------------------------------------ results
     def result(self) -> OptimizationResult:
-        if self.best_x is None:
-            raise RuntimeError("result: no generation has been told")
-        return OptimizationResult(
-            self.strategy, self.best_x.copy(), self.best_error,
-            None if self.best_omc is None else self.best_omc.copy(), len(self.history),
-            self.evaluations, self.stop_reason, list(self.history),
-        )  # fmt: skip
+        return self._best_result(self.best_x, self.best_error, self.best_omc)
 
     @property
     def sigma(self) -> float:

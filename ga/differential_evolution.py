@@ -166,13 +166,8 @@ class DEOptimizer(Optimizer):
         """Results of the last :meth:`ask` (errors (n,) and/or OMC (n, k))."""
         if self.pending is None:
             raise RuntimeError("tell: nothing was asked")
-        err, self.objective = self._fitness(self.objective, fitness, omc)
         n = self.pending.shape[0]
-        if err.shape != (n,):
-            raise ValueError(f"tell: expected {n} results, got {err.size}")
-        told_omc = None if omc is None else np.atleast_2d(np.asarray(omc, dtype=float))
-        if told_omc is not None and told_omc.shape[0] != n:
-            raise ValueError(f"tell: expected {n} OMC rows, got {told_omc.shape[0]}")
+        err, self.objective, told_omc = self._told_results(self.objective, fitness, omc, n)
         i = int(np.argmin(err))
         if err[i] < self.best_error:
             self.best_x, self.best_error = self._to_x(self.pending[i]), float(err[i])
@@ -192,19 +187,9 @@ class DEOptimizer(Optimizer):
         self.generation += 1
         self.stop_reason = stop_reason(self.history, self.generation, self.settings, self.elapsed())
 
-    def elapsed(self) -> float:
-        """Wall-clock seconds of this run, summed over resumed sessions."""
-        return self._elapsed + time.perf_counter() - self._t0
-
     # ------------------------------------------------------------------ results
     def result(self) -> OptimizationResult:
-        if self.best_x is None:
-            raise RuntimeError("result: no generation has been told")
-        return OptimizationResult(
-            self.strategy, self.best_x.copy(), self.best_error,
-            None if self.best_omc is None else self.best_omc.copy(), len(self.history),
-            self.evaluations, self.stop_reason, list(self.history),
-        )  # fmt: skip
+        return self._best_result(self.best_x, self.best_error, self.best_omc)
 
     def population(self) -> tuple[np.ndarray, np.ndarray]:
         """Current designs (n, d) and their errors (n,), in population order."""

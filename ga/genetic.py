@@ -131,13 +131,8 @@ class GeneticAlgorithm(Optimizer):
         """Results of the last :meth:`ask` (errors (n,) and/or OMC (n, k))."""
         if self.pending is None:
             raise RuntimeError("tell: nothing was asked")
-        err, self.objective = self._fitness(self.objective, fitness, omc)
         n = self.pending.shape[0]
-        if err.shape != (n,):
-            raise ValueError(f"tell: expected {n} results, got {err.shape[0]}")
-        told_omc = None if omc is None else np.atleast_2d(np.asarray(omc, dtype=float))
-        if told_omc is not None and told_omc.shape[0] != n:
-            raise ValueError(f"tell: expected {n} OMC rows, got {told_omc.shape[0]}")
+        err, self.objective, told_omc = self._told_results(self.objective, fitness, omc, n)
         if self.codes is None:
             codes, errors, omcs = self.pending, err, told_omc
         else:
@@ -161,20 +156,12 @@ class GeneticAlgorithm(Optimizer):
         self.stop_reason = stop_reason(self.history, self.generation, self.settings,
                                        self.elapsed())  # fmt: skip
 
-    def elapsed(self) -> float:
-        """Wall-clock seconds of this run, summed over resumed sessions."""
-        return self._elapsed + time.perf_counter() - self._t0
-
     # ------------------------------------------------------------------ results
     def result(self) -> OptimizationResult:
         if self.codes is None:
-            raise RuntimeError("result: no generation has been told")
+            return self._best_result(None, math.nan, None)
         x = enc.decode(self.codes[:1], self.space.lb, self.space.ub, self.settings.bits)[0]
-        return OptimizationResult(
-            self.strategy, x, float(self.errors[0]),
-            None if self.omc is None else self.omc[0].copy(), len(self.history),
-            self.evaluations, self.stop_reason, list(self.history),
-        )  # fmt: skip
+        return self._best_result(x, self.errors[0], None if self.omc is None else self.omc[0])
 
     def population(self) -> tuple[np.ndarray, np.ndarray]:
         """Current designs (N, d) and their errors (N,), best first."""

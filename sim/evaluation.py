@@ -139,28 +139,27 @@ def evaluate(
     missing = np.full((b, len(names)), "", dtype=object)
     status = np.where(feasible, STATUS_OK, STATUS_INFEASIBLE)
     reasons = [w if not f else "" for f, w in zip(feasible, why, strict=True)]
-    for j in range(len(names)):
-        missing[~feasible, j] = "infeasible CVs"
+    missing[~feasible, :] = "infeasible CVs"
     idx = np.flatnonzero(feasible)
     if idx.size:
         runs = run_maneuvers(tires.take(idx), vehicle, specs, dt_scale=dt_scale, signals="core")
-        failed = [""] * idx.size
-        for name, run in runs.items():
+        failed = np.zeros(b, dtype=bool)
+        for name, run in runs.items():  # loops over maneuvers; arrays over individuals
             cols = [j for j, n in enumerate(names) if get_omc(n).maneuver == name]
             diverged = (run.status != 0) & (run.status != STATUS_NOT_CALIBRATED)
-            for i in np.flatnonzero(diverged):
-                if not failed[i]:
-                    failed[i] = f"{name}: {run.reasons[i]}"
+            first = idx[diverged & ~failed[idx]]
+            failed[first] = True
+            status[first] = STATUS_FAILED
+            for i in first:  # reason strings of the failed ones only
+                reasons[i] = f"{name}: {run.reasons[int(np.searchsorted(idx, i))]}"
             if not cols:
                 continue
             res = extract(run, [names[j] for j in cols])
             values[np.ix_(idx, cols)] = res.values
             missing[np.ix_(idx, cols)] = res.reasons
-        for i, b_i in enumerate(idx):
-            if failed[i]:
-                status[b_i], reasons[b_i] = STATUS_FAILED, failed[i]
-            elif np.isnan(values[b_i]).any():
-                j = int(np.flatnonzero(np.isnan(values[b_i]))[0])
-                status[b_i] = STATUS_INCOMPLETE
-                reasons[b_i] = f"{names[j]}: {missing[b_i, j]}"
+        gaps = feasible & ~failed & np.isnan(values).any(axis=1)
+        status[gaps] = STATUS_INCOMPLETE
+        first_gap = np.argmax(np.isnan(values), axis=1)
+        for i in np.flatnonzero(gaps):
+            reasons[i] = f"{names[first_gap[i]]}: {missing[i, first_gap[i]]}"
     return Evaluation(values, status, reasons, missing, names, run_names)
