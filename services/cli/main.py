@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import typer
 
-from services.cli import demo, sim_commands, tire_commands
+from services.cli import demo, service_commands, sim_commands, tire_commands
 
 app = typer.Typer(
     help="tireopt: virtual tire design (Magic Formula tire core, vehicle maneuvers, GA).",
@@ -16,6 +16,11 @@ app.add_typer(tire_commands.app, name="tire")
 app.command("demo")(demo.demo_command)
 app.command("simulate")(sim_commands.simulate_command)
 app.command("catalog")(sim_commands.catalog_command)
+app.command("serve")(service_commands.serve_command)
+app.command("coordinator")(service_commands.coordinator_command)
+app.command("optimize")(service_commands.optimize_command)
+app.add_typer(service_commands.keys_app, name="keys")
+app.add_typer(service_commands.db_app, name="db")
 
 if __name__ == "__main__":  # pragma: no cover
     app()

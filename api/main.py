@@ -1,0 +1,102 @@
+"""The FastAPI application: routers, error handlers, body limit, embedded coordinator.
+
+``create_app()`` builds the app from :class:`services.config.Settings`; with
+``run_coordinator`` (the ``tireopt serve`` default) the lifespan also runs the coordinator
+loop in a background thread with the configured executor, so one process serves the API and
+runs the jobs on the embedded default (SQLite + local process pool).
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+from contextlib import asynccontextmanager
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+from fastapi.routing import APIRoute
+
+from api.limits import BodySizeLimit
+from api.routes import catalog, health, jobs, simulations, tires
+from services.config import Settings, get_settings
+from services.db.engine import Database
+from services.spec import SpecError
+
+log = logging.getLogger("tireopt.api")
+
+
+def _operation_id(route: APIRoute) -> str:
+    """Stable operationIds: the route function's name without the ``_route`` suffix."""
+    return route.name.removesuffix("_route")
+
+
+def _validation_body(errors: list[dict]) -> dict:
+    """FastAPI's 422 shape with the location folded into the message too."""
+    out = []
+    for e in errors:
+        loc = [str(x) for x in e.get("loc", ())]
+        msg = str(e.get("msg", "invalid"))
+        out.append({"loc": loc, "msg": msg, "type": str(e.get("type", "value_error"))})
+    return {"detail": out}
+
+
+def create_app(settings: Settings | None = None, *, run_coordinator: bool | None = None) -> FastAPI:
+    """The application for ``settings`` (default: from the environment)."""
+    settings = settings or get_settings()
+    run = settings.run_coordinator if run_coordinator is None else run_coordinator
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI):
+        from services.db.migrate import ensure_schema
+
+        ensure_schema(settings.database_url)
+        app.state.db = Database(settings.database_url)
+        app.state.settings = settings
+        coordinator = thread = None
+        if run:
+            from services.coordinator import Coordinator
+            from services.executors import make_executor
+
+            executor = make_executor(settings.executor, settings.workers)
+            coordinator = Coordinator(app.state.db, executor, settings)
+            thread = threading.Thread(target=coordinator.run_forever, name="coordinator",
+                                      daemon=True)  # fmt: skip
+            thread.start()
+        try:
+            yield
+        finally:
+            if coordinator is not None:
+                coordinator.stop()
+                thread.join(timeout=10)
+                coordinator.executor.close()
+            app.state.db.dispose()
+
+    app = FastAPI(
+        title="tireopt",
+        version="0.1.0",
+        description=(
+            "Virtual tire design: submit target objective maneuver criteria (OMC) and CV "
+            "bounds; a GA finds tire characteristic values whose simulated driving behaviour "
+            "hits them. Units SI; tire axes ISO-W, vehicle ISO 8855. Every endpoint but "
+            "/healthz and /readyz needs `Authorization: Bearer <api key>`."
+        ),
+        lifespan=lifespan,
+        generate_unique_id_function=_operation_id,
+    )
+    for module in (jobs, tires, simulations, catalog, health):
+        app.include_router(module.router)
+
+    @app.exception_handler(SpecError)
+    async def _spec_error(_request: Request, exc: SpecError):
+        loc = ["body", *exc.field.split(".")]
+        return JSONResponse(
+            {"detail": [{"loc": loc, "msg": exc.message, "type": "value_error"}]}, 422
+        )
+
+    @app.exception_handler(RequestValidationError)
+    async def _validation_error(_request: Request, exc: RequestValidationError):
+        return JSONResponse(_validation_body(list(exc.errors())), 422)
+
+    app.add_middleware(BodySizeLimit, max_bytes=settings.max_body_bytes)
+    return app

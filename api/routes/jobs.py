@@ -1,0 +1,260 @@
+"""``/v1/jobs``: create, list, read (ETag), cancel, generations, individuals, events, stream,
+result and result ``.tir``. Every query is filtered by the caller (another user's job is 404)."""
+
+from __future__ import annotations
+
+import asyncio
+from collections.abc import AsyncIterator
+from typing import Annotated
+
+from fastapi import APIRouter, Header, HTTPException, Path, Query, Request, Response
+from fastapi.responses import PlainTextResponse
+from fastapi.sse import EventSourceResponse, ServerSentEvent
+from sqlalchemy import func, select
+
+from api.deps import CurrentUser, DatabaseDep, SessionDep, SettingsDep
+from api.schemas import (
+    ErrorMessage,
+    EventOut,
+    GenerationOut,
+    IndividualOut,
+    JobOut,
+    JobSummary,
+    ResultOut,
+)
+from services.db.events import events_after
+from services.db.models import Generation, Individual, Job
+from services.jobs import QuotaError, cancel_job, create_job, get_job, list_jobs
+from services.results import result_tir_text
+from services.spec import JobSpec
+from services.states import TERMINAL_JOB, JobStatus
+
+router = APIRouter(prefix="/v1/jobs", tags=["jobs"])
+
+NOT_FOUND = {404: {"model": ErrorMessage, "description": "No such job of yours"}}
+
+
+def _summary_fields(s, job: Job) -> dict:
+    gens, best = s.execute(
+        select(func.count(Generation.id), func.min(Generation.best_error)).where(
+            Generation.job_id == job.id, Generation.status == "EVALUATED"
+        )
+    ).one()
+    return {
+        "id": job.id, "name": job.name, "status": job.status, "seed": job.seed,
+        "version": job.version, "evaluations": job.evaluations, "generations": int(gens or 0),
+        "best_error": best, "created_at": job.created_at, "started_at": job.started_at,
+        "finished_at": job.finished_at,
+    }  # fmt: skip
+
+
+def _job_out(s, job: Job) -> JobOut:
+    ctx = job.context or {}
+    omc = (job.objective or {}).get("names") or ctx.get("omc") or []
+    return JobOut(
+        **_summary_fields(s, job), spec=job.spec, error_message=job.error_message,
+        omc=list(omc), design_variables=list(ctx.get("cv_names", [])),
+    )  # fmt: skip
+
+
+def _etag(job: Job) -> str:
+    return f'W/"{job.id}-{job.version}"'
+
+
+def _owned(s, user, job_id: str) -> Job:
+    job = get_job(s, user.id, job_id)
+    if job is None:
+        raise HTTPException(404, f"job '{job_id}' not found")
+    return job
+
+
+@router.post(
+    "",
+    status_code=201,
+    response_model=JobOut,
+    responses={404: {"model": ErrorMessage}, 429: {"model": ErrorMessage}},
+)
+def create_job_route(spec: JobSpec, user: CurrentUser, s: SessionDep, settings: SettingsDep):
+    """Submit a job (validated against the catalogues; QUEUED until a coordinator starts it)."""
+    try:
+        job = create_job(s, user.id, spec, settings)
+    except QuotaError as exc:
+        raise HTTPException(429, str(exc)) from None
+    return _job_out(s, job)
+
+
+@router.get("", response_model=list[JobSummary])
+def list_jobs_route(
+    user: CurrentUser,
+    s: SessionDep,
+    status: JobStatus | None = None,
+    limit: Annotated[int, Query(ge=1, le=500)] = 100,
+    offset: Annotated[int, Query(ge=0, le=1_000_000)] = 0,
+):
+    """Your jobs, newest first."""
+    return [
+        JobSummary(**_summary_fields(s, j)) for j in list_jobs(s, user.id, status, limit, offset)
+    ]
+
+
+@router.get(
+    "/{job_id}",
+    response_model=JobOut,
+    responses={**NOT_FOUND, 304: {"description": "Not modified (If-None-Match)"}},
+)
+def get_job_route(
+    job_id: str,
+    user: CurrentUser,
+    s: SessionDep,
+    response: Response,
+    if_none_match: Annotated[str | None, Header()] = None,
+):
+    """One job; ``ETag: W/"<id>-<version>"`` and ``If-None-Match`` → 304."""
+    job = _owned(s, user, job_id)
+    tag = _etag(job)
+    if if_none_match is not None and tag in [t.strip() for t in if_none_match.split(",")]:
+        return Response(status_code=304, headers={"ETag": tag})
+    response.headers["ETag"] = tag
+    return _job_out(s, job)
+
+
+@router.post(
+    "/{job_id}/cancel",
+    response_model=JobOut,
+    responses={**NOT_FOUND, 409: {"model": ErrorMessage, "description": "Already finished"}},
+)
+def cancel_job_route(job_id: str, user: CurrentUser, s: SessionDep):
+    """Request cancellation: QUEUED/RUNNING → CANCELLING → CANCELLED (by the coordinator)."""
+    job = _owned(s, user, job_id)
+    if job.status == JobStatus.CANCELLING:
+        return _job_out(s, job)
+    if not cancel_job(s, job):
+        raise HTTPException(409, f"job '{job_id}' is {job.status}: nothing to cancel")
+    s.refresh(job)
+    return _job_out(s, job)
+
+
+@router.get("/{job_id}/generations", response_model=list[GenerationOut], responses=NOT_FOUND)
+def list_generations_route(
+    job_id: str,
+    user: CurrentUser,
+    s: SessionDep,
+    after: Annotated[int, Query(ge=-1, le=1_000_000)] = -1,
+):
+    """Generations with ``number > after`` (cursor polling)."""
+    _owned(s, user, job_id)
+    rows = s.scalars(
+        select(Generation).where(Generation.job_id == job_id, Generation.number > after)
+        .order_by(Generation.number)
+    )  # fmt: skip
+    return [GenerationOut.model_validate(g, from_attributes=True) for g in rows]
+
+
+@router.get(
+    "/{job_id}/generations/{number}/individuals",
+    response_model=list[IndividualOut],
+    responses=NOT_FOUND,
+)
+def list_individuals_route(
+    job_id: str,
+    number: Annotated[int, Path(ge=0, le=1_000_000)],
+    user: CurrentUser,
+    s: SessionDep,
+    limit: Annotated[int, Query(ge=1, le=1000)] = 200,
+    offset: Annotated[int, Query(ge=0, le=1_000_000)] = 0,
+):
+    """Individuals of generation ``number`` by index (paged)."""
+    _owned(s, user, job_id)
+    rows = s.scalars(
+        select(Individual).where(Individual.job_id == job_id, Individual.generation == number)
+        .order_by(Individual.index).limit(limit).offset(offset)
+    )  # fmt: skip
+    return [IndividualOut.model_validate(r, from_attributes=True) for r in rows]
+
+
+@router.get("/{job_id}/events", response_model=list[EventOut], responses=NOT_FOUND)
+def list_events_route(
+    job_id: str,
+    user: CurrentUser,
+    s: SessionDep,
+    after: Annotated[int, Query(ge=0, le=2**31 - 1)] = 0,
+    limit: Annotated[int, Query(ge=1, le=5000)] = 1000,
+):
+    """Events with ``seq > after`` in order (cursor polling)."""
+    _owned(s, user, job_id)
+    return [
+        EventOut.model_validate(e, from_attributes=True)
+        for e in events_after(s, job_id, after, limit)
+    ]
+
+
+@router.get(
+    "/{job_id}/stream",
+    response_class=EventSourceResponse,
+    responses={**NOT_FOUND, 200: {"content": {"text/event-stream": {}}}},
+)
+async def stream_job_route(
+    job_id: str,
+    request: Request,
+    user: CurrentUser,
+    db: DatabaseDep,
+    last_event_id: Annotated[str | None, Header()] = None,
+    after: Annotated[int | None, Query(ge=0, le=2**31 - 1)] = None,
+) -> AsyncIterator[ServerSentEvent]:
+    """Server-Sent Events of the job's event log: ``id`` = seq, ``event`` = kind, ``data`` =
+    payload (JSON). Resumes after ``Last-Event-ID`` (or ``?after=``); ends when the job ends."""
+    with db.transaction() as s:
+        _owned(s, user, job_id)
+    cursor = after or 0
+    if last_event_id is not None and last_event_id.strip().isdigit():
+        cursor = int(last_event_id.strip())
+    while True:
+        with db.transaction() as s:
+            events = events_after(s, job_id, cursor, 500)
+            status = s.get(Job, job_id).status
+        for e in events:
+            cursor = e.seq
+            yield ServerSentEvent(id=str(e.seq), event=e.kind, data=e.payload)
+        if not events:
+            if status in TERMINAL_JOB:
+                return
+            if await request.is_disconnected():
+                return
+            await asyncio.sleep(0.25)
+
+
+def _finished(s, user, job_id: str) -> Job:
+    job = _owned(s, user, job_id)
+    if job.status not in TERMINAL_JOB or job.result is None:
+        raise HTTPException(409, f"job '{job_id}' is {job.status}: no result yet")
+    return job
+
+
+@router.get(
+    "/{job_id}/result",
+    response_model=ResultOut,
+    responses={**NOT_FOUND, 409: {"model": ErrorMessage, "description": "Not finished"}},
+)
+def get_result_route(job_id: str, user: CurrentUser, s: SessionDep):
+    """Best CVs, MF parameters, OMC vs target table, stop reason, generations, wall time."""
+    return _finished(s, user, job_id).result
+
+
+@router.get(
+    "/{job_id}/result.tir",
+    response_class=PlainTextResponse,
+    responses={
+        **NOT_FOUND,
+        409: {"model": ErrorMessage, "description": "Not finished or no best individual"},
+        200: {"content": {"text/plain": {}}},
+    },
+)
+def get_result_tir_route(job_id: str, user: CurrentUser, s: SessionDep):
+    """The best tire as a ``.tir`` file built on the base tire's file."""
+    job = _finished(s, user, job_id)
+    if not job.result.get("cvs"):
+        raise HTTPException(409, f"job '{job_id}' has no best individual")
+    text = result_tir_text(job.context, job.result)
+    return PlainTextResponse(
+        text, headers={"Content-Disposition": f'attachment; filename="{job_id}.tir"'}
+    )

@@ -1,0 +1,60 @@
+"""``/v1/tires``: upload a ``.tir``, list, read, and its characteristic values."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from fastapi import APIRouter, HTTPException
+
+from api.deps import CurrentUser, SessionDep
+from api.schemas import CVValue, ErrorMessage, TireOut, TireSummary, TireUpload
+from services.tires import create_tire, get_tire, list_tires
+
+router = APIRouter(prefix="/v1/tires", tags=["tires"])
+
+NOT_FOUND = {404: {"model": ErrorMessage, "description": "No such tire of yours"}}
+
+
+@router.post("", status_code=201, response_model=TireOut)
+def upload_tire_route(body: TireUpload, user: CurrentUser, s: SessionDep):
+    """Store a ``.tir`` file (parsed: a bad file is 422 naming the line)."""
+    return TireOut.model_validate(
+        create_tire(s, user.id, body.name, body.tir), from_attributes=True
+    )
+
+
+@router.get("", response_model=list[TireSummary])
+def list_tires_route(user: CurrentUser, s: SessionDep):
+    """Your tires, oldest first."""
+    return [TireSummary.model_validate(t, from_attributes=True) for t in list_tires(s, user.id)]
+
+
+def _owned(s, user, tire_id: str):
+    tire = get_tire(s, user.id, tire_id)
+    if tire is None:
+        raise HTTPException(404, f"tire '{tire_id}' not found")
+    return tire
+
+
+@router.get("/{tire_id}", response_model=TireOut, responses=NOT_FOUND)
+def get_tire_route(tire_id: str, user: CurrentUser, s: SessionDep):
+    """One tire with its MF parameters (SI)."""
+    return TireOut.model_validate(_owned(s, user, tire_id), from_attributes=True)
+
+
+@router.get("/{tire_id}/cvs", response_model=list[CVValue], responses=NOT_FOUND)
+def get_tire_cvs_route(tire_id: str, user: CurrentUser, s: SessionDep):
+    """The tire's characteristic values (catalogue SI units; null where undefined)."""
+    from sim.tire.cv_catalogue import cv_names, get_cv
+    from sim.tire.cv_translate import mf_to_cv
+    from sim.tire.parameters import MFParameterBatch
+
+    tire = _owned(s, user, tire_id)
+    batch = MFParameterBatch.from_dict(tire.parameters)
+    names = cv_names(batch.version)
+    values = np.asarray(mf_to_cv(batch, names))[0]
+    return [
+        CVValue(name=n, value=float(v) if math.isfinite(v) else None, unit=get_cv(n).unit)
+        for n, v in zip(names, values, strict=True)
+    ]

@@ -1,0 +1,156 @@
+"""Response models of the API (request bodies are :mod:`services.spec` models)."""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from services.spec import ManeuverRef, TireRef
+from services.states import JobStatus
+
+
+class ErrorMessage(BaseModel):
+    """Every 4xx except request validation (422): ``{"detail": "<what is wrong>"}``."""
+
+    detail: str
+
+
+class JobSummary(BaseModel):
+    id: str
+    name: str | None
+    status: JobStatus
+    seed: int
+    version: int
+    evaluations: int
+    generations: int = Field(description="Generations told so far")
+    best_error: float | None = Field(description="Best Err so far [%]")
+    created_at: datetime
+    started_at: datetime | None
+    finished_at: datetime | None
+
+
+class JobOut(JobSummary):
+    spec: dict[str, Any]
+    error_message: str | None
+    omc: list[str] = Field(description="OMC names of the objective, in order")
+    design_variables: list[str]
+
+
+class GenerationOut(BaseModel):
+    number: int
+    status: str
+    size: int
+    best_error: float | None
+    median_error: float | None
+    mutation_rate: float | None
+    created_at: datetime
+    evaluated_at: datetime | None
+
+
+class IndividualOut(BaseModel):
+    id: int
+    generation: int
+    index: int
+    status: str
+    cvs: dict[str, float]
+    omc: list[float | None] | None
+    error: float | None
+    reason: str | None
+    attempt: int
+    eval_s: float | None
+
+
+class EventOut(BaseModel):
+    seq: int
+    kind: str
+    payload: dict[str, Any]
+    created_at: datetime
+
+
+class OMCRow(BaseModel):
+    omc: str
+    target: float
+    value: float | None
+    error: float | None = Field(description="This criterion's term of Err [%]")
+    weight: float
+    range: float
+
+
+class ResultOut(BaseModel):
+    status: str
+    best_error: float | None
+    stop_reason: str | None
+    generations: int
+    evaluations: int
+    wall_s: float
+    cvs: dict[str, float]
+    omc_table: list[OMCRow]
+    best_individual: dict[str, int] | None
+    mf_parameters: dict[str, float] = Field(description="MF parameters changed from the base")
+
+
+class TireUpload(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    name: str = Field(min_length=1, max_length=200)
+    tir: str = Field(min_length=1, max_length=1_000_000, description="Text of the .tir file")
+
+
+class TireSummary(BaseModel):
+    id: str
+    name: str
+    mf_version: str
+    created_at: datetime
+
+
+class TireOut(TireSummary):
+    parameters: dict[str, float]
+
+
+class CVValue(BaseModel):
+    name: str
+    value: float | None
+    unit: str
+
+
+class SimulationRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+
+    tires: list[TireRef] = Field(min_length=1, max_length=16)
+    vehicle: dict[str, Any] | str = "default"
+    maneuvers: list[ManeuverRef] = Field(min_length=1, max_length=8)
+    omc: list[str] | None = Field(default=None, max_length=200)
+
+
+class SimulationOut(BaseModel):
+    omc: list[str]
+    values: list[list[float | None]] = Field(description="One row per tire, SI units")
+    status: list[str]
+    reasons: list[str]
+
+
+class CVEntry(BaseModel):
+    name: str
+    symbol: str
+    unit: str
+    group: str
+    description: str
+    default_bounds: list[float]
+
+
+class OMCEntry(BaseModel):
+    name: str
+    symbol: str
+    unit: str
+    maneuver: str
+    definition: str
+
+
+class ManeuverEntry(BaseModel):
+    name: str
+    title: str
+    standard: str
+    settings: dict[str, Any] = Field(description="Default settings (units in the names)")
+    omc: list[str]

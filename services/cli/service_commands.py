@@ -1,0 +1,255 @@
+"""``tireopt serve | coordinator | optimize | keys create | db upgrade``."""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from services.cli.errors import fail, guarded
+from services.config import Settings, get_settings
+
+keys_app = typer.Typer(help="API keys.", no_args_is_help=True)
+db_app = typer.Typer(help="Database schema.", no_args_is_help=True)
+
+
+def _settings(database_url: str | None = None, workers: int | None = None) -> Settings:
+    s = get_settings()
+    update = {}
+    if database_url is not None:
+        update["database_url"] = database_url
+    if workers is not None:
+        if workers < 1:
+            fail(f"--workers: must be >= 1 (got {workers})")
+        update["workers"] = workers
+    return s.model_copy(update=update) if update else s
+
+
+DbOption = Annotated[
+    str | None, typer.Option("--database-url", help="Default: $TIREOPT_DATABASE_URL.")
+]
+
+
+@guarded
+def serve_command(
+    host: Annotated[str, typer.Option(help="Bind address.")] = "127.0.0.1",
+    port: Annotated[int, typer.Option(help="Port.")] = 8000,
+    database_url: DbOption = None,
+    workers: Annotated[int | None, typer.Option(help="Worker processes.")] = None,
+    no_coordinator: Annotated[
+        bool, typer.Option("--no-coordinator", help="API only (run `tireopt coordinator`).")
+    ] = False,
+) -> None:
+    """Run the API with the embedded coordinator and local executor."""
+    import uvicorn
+
+    from api.main import create_app
+
+    settings = _settings(database_url, workers)
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(message)s")
+    app = create_app(settings, run_coordinator=not no_coordinator)
+    uvicorn.run(app, host=host, port=port, log_level="info")
+
+
+@guarded
+def coordinator_command(
+    database_url: DbOption = None,
+    workers: Annotated[int | None, typer.Option(help="Worker processes.")] = None,
+) -> None:
+    """Run the coordinator loop alone (resumes every RUNNING job where it stood)."""
+    from services.coordinator import Coordinator
+    from services.db.engine import Database
+    from services.db.migrate import ensure_schema
+    from services.executors import make_executor
+
+    settings = _settings(database_url, workers)
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(message)s")
+    ensure_schema(settings.database_url)
+    executor = make_executor(settings.executor, settings.workers)
+    try:
+        Coordinator(Database(settings.database_url), executor, settings).run_forever()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        executor.close()
+
+
+def _inline_tir_files(node, base_dir: Path):
+    """Replace ``{"tir_file": path}`` (CLI convenience, relative to the job file) by
+    ``{"tir": text}`` anywhere in the spec."""
+    if isinstance(node, dict):
+        if set(node) == {"tir_file"}:
+            p = Path(node["tir_file"])
+            p = p if p.is_absolute() else base_dir / p
+            try:
+                return {"tir": p.read_text(encoding="utf-8", errors="replace")}
+            except OSError as exc:
+                fail(f"tir_file: cannot read {p}: {exc.strerror}")
+        return {k: _inline_tir_files(v, base_dir) for k, v in node.items()}
+    if isinstance(node, list):
+        return [_inline_tir_files(v, base_dir) for v in node]
+    return node
+
+
+def load_job_file(path: Path) -> dict:
+    """A job spec from a JSON file (``tir_file`` references inlined); one-line errors."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        fail(f"{path}: {exc.strerror}")
+    except json.JSONDecodeError as exc:
+        fail(f"{path}: line {exc.lineno}: invalid JSON: {exc.msg}")
+    if not isinstance(data, dict):
+        fail(f"{path}: a JSON object is required")
+    return _inline_tir_files(data, path.parent)
+
+
+def _spec_or_fail(data: dict):
+    from pydantic import ValidationError
+
+    from services.spec import JobSpec
+
+    try:
+        return JobSpec.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = ".".join(str(x) for x in err["loc"]) or "spec"
+        fail(f"{loc}: {err['msg']}")
+
+
+@guarded
+def optimize_command(
+    job_file: Annotated[Path, typer.Argument(help="Job spec (JSON, as POST /v1/jobs).")],
+    out: Annotated[Path, typer.Option("--out", help="Output directory.")],
+    database_url: Annotated[
+        str | None, typer.Option("--database-url", help="Default: sqlite file in --out.")
+    ] = None,
+    workers: Annotated[int | None, typer.Option(help="Worker processes.")] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
+) -> None:
+    """Run a job without a server; writes DIR/result.json and DIR/result.tir."""
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from services.coordinator import Coordinator
+    from services.db.engine import Database
+    from services.db.migrate import ensure_schema
+    from services.db.models import Job
+    from services.executors import make_executor
+    from services.jobs import create_job
+    from services.results import result_tir_text
+    from services.security import create_key
+    from services.states import JobStatus
+
+    spec = _spec_or_fail(load_job_file(job_file))
+    out.mkdir(parents=True, exist_ok=True)
+    url = database_url or f"sqlite:///{(out / 'tireopt.db').resolve()}"
+    settings = _settings(url, workers)
+    ensure_schema(url)
+    db = Database(url)
+    with db.transaction() as s:
+        from sqlalchemy import select
+
+        from services.db.models import User
+
+        user = s.scalars(select(User).where(User.name == "cli")).first()
+        if user is None:
+            create_key(s, "cli")
+            user = s.scalars(select(User).where(User.name == "cli")).one()
+        job = create_job(s, user.id, spec, settings.model_copy(update={
+            "max_running_jobs_per_user": 10**6}))  # fmt: skip
+        job_id = job.id
+    opt_settings = spec.optimizer.settings
+    total = int(opt_settings.get("max_generations", 100))
+    console = Console(stderr=True)
+    progress = Progress(
+        TextColumn("gen {task.completed:>3}/{task.total}"), BarColumn(),
+        TextColumn("best Err {task.fields[best]:>9} %"), TimeElapsedColumn(),
+        console=console, disable=quiet,
+    )  # fmt: skip
+    task = progress.add_task("optimize", total=total, best="-")
+
+    def on_generation(_job: str, g: dict) -> None:
+        best = g.get("best_so_far")
+        progress.update(task, completed=g["generation"] + 1,
+                        best=f"{best:.4g}" if best is not None else "-")  # fmt: skip
+
+    executor = make_executor(settings.executor, settings.workers)
+    t0 = time.perf_counter()
+    try:
+        with progress:
+            coordinator = Coordinator(
+                db, executor, settings, job_ids=[job_id], on_generation=on_generation
+            )
+            status = coordinator.run_until_finished(job_id)
+    finally:
+        executor.close()
+    with db.transaction() as s:
+        job = s.get(Job, job_id)
+        result = dict(job.result or {})
+        context = job.context
+        message = job.error_message
+    result.setdefault("status", status)
+    result["wall_s"] = result.get("wall_s", time.perf_counter() - t0)
+    result["job_id"] = job_id
+    (out / "result.json").write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
+    if status != JobStatus.COMPLETED:
+        fail(f"job {status}: {message or 'no result'}")
+    (out / "result.tir").write_text(result_tir_text(context, result), encoding="utf-8")
+    _print_table(console, result)
+    print(f"result: {out / 'result.json'}  tire: {out / 'result.tir'}")
+
+
+def _print_table(console, result: dict) -> None:
+    from rich.table import Table
+
+    from sim.omc import get_omc
+
+    t = Table(title=f"best Err {result['best_error']:.4g} %  ({result['stop_reason']})")
+    for col in ("OMC", "unit", "target", "found", "Err term [%]"):
+        t.add_column(col, justify="right" if col != "OMC" else "left")
+    for row in result["omc_table"]:
+        d = get_omc(row["omc"])
+        v = row["value"]
+        t.add_row(
+            row["omc"], d.display_unit, f"{d.to_display(row['target']):.5g}",
+            "-" if v is None else f"{d.to_display(v):.5g}",
+            "-" if row["error"] is None else f"{row['error']:.3g}",
+        )  # fmt: skip
+    console.print(t)
+
+
+@keys_app.command("create")
+@guarded
+def keys_create_command(
+    user: Annotated[str, typer.Option("--user", help="User name (created if new).")],
+    database_url: DbOption = None,
+) -> None:
+    """Create an API key for USER; it is printed once and stored hashed."""
+    from services.db.engine import Database
+    from services.db.migrate import ensure_schema
+    from services.security import create_key
+
+    url = _settings(database_url).database_url
+    ensure_schema(url)
+    with Database(url).transaction() as s:
+        key = create_key(s, user)
+    print(key)
+
+
+@db_app.command("upgrade")
+@guarded
+def db_upgrade_command(
+    database_url: DbOption = None,
+    revision: Annotated[str, typer.Option(help="Target revision.")] = "head",
+) -> None:
+    """Migrate the database schema to REVISION (default: the newest)."""
+    from services.db.migrate import current_revision, upgrade
+
+    url = _settings(database_url).database_url
+    upgrade(url, revision)
+    print(f"database at revision {current_revision(url)}")

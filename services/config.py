@@ -1,0 +1,42 @@
+"""Service settings from the environment (``TIREOPT_*``) via pydantic-settings."""
+
+from __future__ import annotations
+
+import os
+from functools import lru_cache
+from typing import Literal
+
+from pydantic import Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+
+class Settings(BaseSettings):
+    """Every knob of the service; environment variables ``TIREOPT_<NAME>`` override.
+
+    Limits (``max_*``) are server-side caps a job spec cannot exceed (OWASP API4: resource
+    consumption); times in seconds.
+    """
+
+    model_config = SettingsConfigDict(env_prefix="TIREOPT_", extra="ignore")
+
+    database_url: str = "sqlite:///tireopt.db"
+    executor: Literal["local", "celery"] = "local"
+    workers: int = Field(default_factory=lambda: max(1, os.cpu_count() or 1), ge=1, le=256)
+    #: Batches per worker process and generation (stragglers vs per-call overhead).
+    batches_per_worker: int = Field(default=1, ge=1, le=16)
+    lease_s: float = Field(default=300.0, gt=0)
+    max_attempts: int = Field(default=3, ge=1)
+    poll_s: float = Field(default=0.2, gt=0)
+    #: Cap on population × generations × maneuvers of one job.
+    max_job_cost: int = Field(default=200_000, ge=1)
+    max_running_jobs_per_user: int = Field(default=4, ge=1)
+    max_body_bytes: int = Field(default=2 * 1024 * 1024, ge=1024)
+    #: Maximum tires in one synchronous ``POST /v1/simulations``.
+    max_simulation_tires: int = Field(default=4, ge=1)
+    run_coordinator: bool = True  #: ``serve`` runs the embedded coordinator
+
+
+@lru_cache
+def get_settings() -> Settings:
+    """The process's settings (read once)."""
+    return Settings()

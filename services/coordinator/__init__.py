@@ -1,0 +1,5 @@
+"""The restartable GA coordinator (state only in the database)."""
+
+from services.coordinator.loop import Coordinator
+
+__all__ = ["Coordinator"]

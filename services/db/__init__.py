@@ -1,0 +1,1 @@
+"""Database: models, engine/transactions, event log, migrations."""

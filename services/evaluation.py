@@ -1,0 +1,147 @@
+"""The batch evaluation every executor runs: genomes of one generation → OMC, via ``sim.evaluate``.
+
+A :class:`BatchRequest` carries ids only plus, for executors that do not read the database
+(the local process pool), the genomes and the job's frozen evaluation context
+(``Job.context``, see :func:`services.spec.resolve_spec`). :func:`evaluate_batch` calls
+``sim.evaluate`` **once** for the whole batch (arrays over individuals) and returns one
+:class:`BatchResult`; whoever stores it does so first-writer-wins.
+
+The simulation inputs built from a context are cached per process (keyed by job id), so a
+worker that serves many batches of one job parses the tire and validates the maneuvers once.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from collections import OrderedDict
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from services.states import IndividualStatus
+
+#: Simulation inputs per job id, most recently used last.
+_CACHE: OrderedDict[str, Any] = OrderedDict()
+_CACHE_SIZE = 8
+
+
+@dataclass(frozen=True)
+class BatchRequest:
+    """One batch: individuals ``ids`` of ``generation`` of ``job_id`` (and their genomes)."""
+
+    job_id: str
+    generation: int
+    ids: list[int]
+    genomes: list[list[float]] = field(default_factory=list)
+    context: dict | None = None
+
+
+@dataclass
+class BatchResult:
+    """Results of a batch, aligned with ``ids``; ``omc`` rows in the job's OMC order (SI)."""
+
+    job_id: str
+    generation: int
+    ids: list[int]
+    omc: list[list[float | None]]
+    statuses: list[str]
+    reasons: list[str | None]
+    eval_s: float
+    worker: str = ""
+    error: str | None = None  #: the whole batch failed (an exception); rows stay leased
+
+
+@dataclass(frozen=True)
+class SimulationInputs:
+    """What ``sim.evaluate`` needs for a job, built once per process."""
+
+    base: Any  # MFParameterBatch
+    vehicle: Any  # VehicleParameters
+    maneuvers: list
+    omc: list[str]
+    cv_names: list[str]
+
+
+def simulation_inputs(job_id: str, context: dict) -> SimulationInputs:
+    """Cached :class:`SimulationInputs` of a job's context."""
+    hit = _CACHE.get(job_id)
+    if hit is not None:
+        _CACHE.move_to_end(job_id)
+        return hit
+    from sim.maneuvers.runner import resolve
+    from sim.tire.parameters import MFParameterBatch
+    from sim.vehicle.parameters import VehicleParameters
+
+    inputs = SimulationInputs(
+        base=MFParameterBatch.from_dict(context["base_tire"]["parameters"]),
+        vehicle=VehicleParameters.model_validate(context["vehicle"]),
+        maneuvers=resolve([(n, s) for n, s in context["maneuvers"]]),
+        omc=list(context["omc"]),
+        cv_names=list(context["cv_names"]),
+    )
+    _CACHE[job_id] = inputs
+    while len(_CACHE) > _CACHE_SIZE:
+        _CACHE.popitem(last=False)
+    return inputs
+
+
+def _rows(values: np.ndarray) -> list[list[float | None]]:
+    return [[None if not math.isfinite(v) else float(v) for v in row] for row in values]
+
+
+def evaluate_batch(request: BatchRequest) -> BatchResult:
+    """Simulate the batch's genomes through the job's maneuvers in one ``sim.evaluate`` call.
+
+    Individuals whose CVs are not realisable or whose simulation diverged or missed a
+    criterion come back ``INVALID`` with the reason (their missing OMC are ``None``).
+    """
+    from sim.evaluation import STATUS_OK, evaluate
+
+    t0 = time.perf_counter()
+    worker = f"{os.uname().nodename}:{os.getpid()}"
+    try:
+        if request.context is None:
+            raise ValueError("evaluate_batch: the request carries no context")
+        inp = simulation_inputs(request.job_id, request.context)
+        x = np.asarray(request.genomes, dtype=float).reshape(len(request.ids), -1)
+        ev = evaluate(x, inp.base, inp.vehicle, inp.maneuvers, inp.omc, cv_names=inp.cv_names)
+    except Exception as exc:  # reported, the rows stay leased and are retried on expiry
+        return BatchResult(
+            request.job_id, request.generation, list(request.ids), [], [], [],
+            time.perf_counter() - t0, worker, f"{type(exc).__name__}: {exc}",
+        )  # fmt: skip
+    ok = ev.status == STATUS_OK
+    return BatchResult(
+        job_id=request.job_id,
+        generation=request.generation,
+        ids=list(request.ids),
+        omc=_rows(ev.omc),
+        statuses=[IndividualStatus.DONE if o else IndividualStatus.INVALID for o in ok],
+        reasons=[None if o else (r or "invalid") for o, r in zip(ok, ev.reasons, strict=True)],
+        eval_s=time.perf_counter() - t0,
+        worker=worker,
+    )
+
+
+def simulate_tire_omc(context: dict, which: str = "target_tire") -> tuple[list, list[str]]:
+    """OMC of the context's target tire (``targets_from_tire``) and the missing reasons."""
+    from sim.evaluation import evaluate
+    from sim.maneuvers.runner import resolve
+    from sim.tire.parameters import MFParameterBatch
+    from sim.vehicle.parameters import VehicleParameters
+
+    tire = MFParameterBatch.from_dict(context[which]["parameters"])
+    ev = evaluate(
+        tire,
+        None,
+        VehicleParameters.model_validate(context["vehicle"]),
+        resolve([(n, s) for n, s in context["maneuvers"]]),
+        context["omc"],
+    )
+    missing = [
+        f"{n}: {ev.missing[0, j]}" for j, n in enumerate(ev.names) if not np.isfinite(ev.omc[0, j])
+    ]
+    return _rows(ev.omc)[0], missing

@@ -1,0 +1,359 @@
+"""The job spec: what an engineer submits, validated against the CV, OMC and maneuver catalogues.
+
+A spec is checked in two steps so that every error names its field:
+
+1. :class:`JobSpec` (pydantic): structure, finite numbers, catalogue names, bounds, weights,
+   optimizer settings (by building the optimizer once), and the server's cost cap.
+2. :func:`resolve_spec` (needs the database for ``tire_id``): parses ``.tir`` texts, checks
+   that the CVs are realisable in the base tire's MF version, and freezes everything the
+   simulation needs into an :class:`EvaluationContext`-compatible dict (``Job.context``).
+
+Units: CV bounds in catalogue (SI) units; OMC target values and ranges in SI (the OMC
+catalogue's ``unit``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from ga.base import DesignSpace, SettingsError
+from ga.factory import STRATEGIES, make_optimizer
+from sim.maneuvers.catalogue import DEFAULT_MANEUVERS, maneuver_settings
+from sim.omc import get_omc, omc_names
+from sim.tire.cv_catalogue import default_bounds, get_cv
+from sim.tire.tir_io import TirError, parse_tir
+from sim.vehicle.parameters import DEFAULT_VEHICLE, VehicleParameters
+
+#: The server-side cap on the number of design variables and targets of one job.
+MAX_DESIGN_VARIABLES = 60
+MAX_TARGETS = 200
+MAX_TIR_CHARS = 1_000_000
+
+
+class SpecError(ValueError):
+    """A spec error with the dotted ``field`` it concerns (HTTP 422 / CLI exit 2)."""
+
+    def __init__(self, field: str, message: str) -> None:
+        super().__init__(f"{field}: {message}")
+        self.field = field
+        self.message = message
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+
+
+class TireRef(_Strict):
+    """A tire: an uploaded one (``tire_id``) or the text of a ``.tir`` file (``tir``)."""
+
+    tire_id: str | None = Field(default=None, max_length=64)
+    tir: str | None = Field(default=None, max_length=MAX_TIR_CHARS)
+
+    @model_validator(mode="after")
+    def _one_of(self) -> TireRef:
+        if (self.tire_id is None) == (self.tir is None):
+            raise ValueError("give exactly one of 'tire_id' or 'tir'")
+        return self
+
+
+class ManeuverRef(_Strict):
+    """A catalogue maneuver with optional settings (field names as in ``docs/maneuvers.md``)."""
+
+    name: str = Field(max_length=64)
+    settings: dict[str, Any] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _known(self) -> ManeuverRef:
+        maneuver_settings(self.name, self.settings)  # ValueError names the field
+        return self
+
+
+class Target(_Strict):
+    """One criterion: target value (SI), weight ≥ 0 and optionally its range (> 0, SI)."""
+
+    omc: str = Field(max_length=64)
+    value: float
+    weight: float = Field(default=1.0, ge=0)
+    range: float | None = Field(default=None, gt=0)
+
+    @field_validator("omc")
+    @classmethod
+    def _known(cls, v: str) -> str:
+        return get_omc(v).name
+
+
+class TargetsFromTire(_Strict):
+    """Targets = the simulated OMC of ``tire`` (the validation workflow)."""
+
+    tire: TireRef
+    omc: list[str] | None = Field(default=None, max_length=MAX_TARGETS)
+    weights: dict[str, Annotated[float, Field(ge=0)]] | None = None
+
+    @field_validator("omc")
+    @classmethod
+    def _known(cls, v: list[str] | None) -> list[str] | None:
+        return None if v is None else [get_omc(n).name for n in v]
+
+
+class DesignVariable(_Strict):
+    """A CV varied within ``[lb, ub]`` (catalogue units; default bounds if omitted)."""
+
+    cv: str = Field(max_length=64)
+    lb: float | None = None
+    ub: float | None = None
+
+    @model_validator(mode="after")
+    def _bounds(self) -> DesignVariable:
+        cv = get_cv(self.cv)
+        lb = cv.lb if self.lb is None else self.lb
+        ub = cv.ub if self.ub is None else self.ub
+        if not lb < ub:
+            raise ValueError(f"{self.cv}: lb must be < ub (got lb={lb:g}, ub={ub:g})")
+        if lb < cv.physical_lb or ub > cv.physical_ub:
+            raise ValueError(
+                f"{self.cv}: bounds [{lb:g}, {ub:g}] leave the physical range "
+                f"[{cv.physical_lb:g}, {cv.physical_ub:g}] {cv.unit}"
+            )
+        self.lb, self.ub = lb, ub
+        return self
+
+
+class OptimizerSpec(_Strict):
+    """``strategy`` (ga | cmaes | de) and its settings (GA names as in ``ga.settings``)."""
+
+    strategy: Literal["ga", "cmaes", "de"] = "ga"
+    settings: dict[str, Any] = Field(default_factory=dict)
+
+
+class JobSpec(_Strict):
+    """A job: base tire, vehicle, maneuvers, targets, design variables, optimizer, seed."""
+
+    name: str | None = Field(default=None, max_length=200)
+    base_tire: TireRef
+    vehicle: dict[str, Any] | Literal["default"] = "default"
+    maneuvers: list[ManeuverRef] = Field(
+        default_factory=lambda: [ManeuverRef(name=n) for n in DEFAULT_MANEUVERS],
+        min_length=1,
+        max_length=8,
+    )
+    targets: list[Target] | None = Field(default=None, min_length=1, max_length=MAX_TARGETS)
+    targets_from_tire: TargetsFromTire | None = None
+    design_variables: list[DesignVariable] = Field(min_length=1, max_length=MAX_DESIGN_VARIABLES)
+    optimizer: OptimizerSpec = Field(default_factory=OptimizerSpec)
+    seed: int = Field(default=0, ge=0, le=2**31 - 1)
+
+    @field_validator("vehicle")
+    @classmethod
+    def _vehicle(cls, v: dict | str) -> dict | str:
+        if isinstance(v, dict):
+            vehicle_parameters(v)
+        return v
+
+    @model_validator(mode="after")
+    def _consistent(self) -> JobSpec:
+        names = [m.name for m in self.maneuvers]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise ValueError(f"maneuvers: listed more than once: {', '.join(dup)}")
+        if (self.targets is None) == (self.targets_from_tire is None):
+            raise ValueError("give exactly one of 'targets' or 'targets_from_tire'")
+        for t in self.targets or []:
+            if get_omc(t.omc).maneuver not in names:
+                raise ValueError(
+                    f"targets: '{t.omc}' needs maneuver '{get_omc(t.omc).maneuver}' in 'maneuvers'"
+                )
+        if self.targets is not None:
+            seen = [t.omc for t in self.targets]
+            dup = sorted({n for n in seen if seen.count(n) > 1})
+            if dup:
+                raise ValueError(f"targets: listed more than once: {', '.join(dup)}")
+            if not any(t.weight > 0 for t in self.targets):
+                raise ValueError("targets: at least one weight must be > 0")
+        if self.targets_from_tire is not None:
+            tft = self.targets_from_tire
+            for n in tft.omc or []:
+                if get_omc(n).maneuver not in names:
+                    raise ValueError(
+                        f"targets_from_tire.omc: '{n}' needs maneuver "
+                        f"'{get_omc(n).maneuver}' in 'maneuvers'"
+                    )
+            chosen = self.target_omc_names()
+            for n in tft.weights or {}:
+                if get_omc(n).name not in chosen:
+                    raise ValueError(f"targets_from_tire.weights: '{n}' is not a target OMC")
+        cvs = [d.cv for d in self.design_variables]
+        dup = sorted({n for n in cvs if cvs.count(n) > 1})
+        if dup:
+            raise ValueError(f"design_variables: listed more than once: {', '.join(dup)}")
+        self.check_optimizer()
+        return self
+
+    # derived ------------------------------------------------------------------------------
+    def maneuver_names(self) -> list[str]:
+        return [m.name for m in self.maneuvers]
+
+    def target_omc_names(self) -> list[str]:
+        """The OMC the objective compares, in objective order."""
+        if self.targets is not None:
+            return [t.omc for t in self.targets]
+        tft = self.targets_from_tire
+        assert tft is not None
+        return list(tft.omc) if tft.omc is not None else omc_names(self.maneuver_names())
+
+    def design_space(self) -> DesignSpace:
+        return DesignSpace.from_bounds(
+            [d.cv for d in self.design_variables],
+            [d.lb for d in self.design_variables],
+            [d.ub for d in self.design_variables],
+        )
+
+    def check_optimizer(self) -> None:
+        """Build the optimizer once: bad settings raise naming the setting."""
+        try:
+            opt = make_optimizer(
+                self.optimizer.strategy, self.design_space(), None, self.optimizer.settings, 0
+            )
+        except SettingsError as exc:
+            raise ValueError(f"optimizer.settings: {exc}") from None
+        cost = self.cost(opt)
+        if cost is None:
+            return
+        from services.config import get_settings
+
+        cap = get_settings().max_job_cost
+        if cost > cap:
+            raise ValueError(
+                f"optimizer.settings: population × generations × maneuvers = {cost} exceeds "
+                f"the server's cap of {cap}"
+            )
+
+    def cost(self, opt=None) -> int | None:
+        """Upper bound of population × generations × maneuvers (the compute cap's measure)."""
+        s = getattr(opt, "settings", None)
+        gens = getattr(s, "max_generations", None)
+        if gens is None:
+            return None
+        pop = getattr(s, "pop0", None) or getattr(s, "popsize", None) or 120
+        return int(pop) * int(gens) * len(self.maneuvers)
+
+
+_STRATEGIES_CHECK = STRATEGIES  # the Literal above must list the same strategies
+
+
+def vehicle_parameters(data: dict | str | None) -> VehicleParameters:
+    """The vehicle of a spec: the default car or validated inline parameters."""
+    if data is None or data == "default":
+        return DEFAULT_VEHICLE
+    from pydantic import ValidationError
+
+    try:
+        return VehicleParameters.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = ".".join(str(x) for x in err["loc"]) or "vehicle"
+        raise ValueError(f"vehicle.{loc}: {err['msg']}") from None
+
+
+def parse_tire_text(field: str, text: str) -> dict:
+    """``{'parameters', 'version', 'tir'}`` of a ``.tir`` text; SpecError naming the line."""
+    try:
+        tir = parse_tir(text)
+    except TirError as exc:
+        raise SpecError(field, str(exc)) from None
+    return {"parameters": dict(tir.params), "version": tir.version, "tir": text}
+
+
+TireLookup = Callable[[str], dict | None]
+"""``tire_id -> {'parameters', 'version', 'tir', 'name'}`` of the caller's tire, or None."""
+
+
+def _resolve_tire(field: str, ref: TireRef, lookup: TireLookup) -> dict:
+    if ref.tire_id is not None:
+        found = lookup(ref.tire_id)
+        if found is None:
+            raise SpecError(f"{field}.tire_id", f"unknown tire '{ref.tire_id}'")
+        return found
+    assert ref.tir is not None
+    return parse_tire_text(f"{field}.tir", ref.tir)
+
+
+def resolve_spec(spec: JobSpec, lookup: TireLookup) -> dict:
+    """The job's evaluation context as JSON-compatible data (stored in ``Job.context``).
+
+    Keys: ``base_tire`` and ``target_tire`` (``{'parameters', 'version', 'tir'}``; the latter
+    ``None`` unless ``targets_from_tire``), ``vehicle`` (field dict), ``maneuvers``
+    (``[[name, settings], …]``), ``omc`` (objective order), ``cv_names``, ``lb``, ``ub``.
+
+    Raises
+    ------
+    SpecError
+        Unknown tire id, unparsable ``.tir`` text (the message names the line), or a CV not
+        realisable in the base tire's MF version.
+    """
+    base = _resolve_tire("base_tire", spec.base_tire, lookup)
+    target_tire = None
+    if spec.targets_from_tire is not None:
+        target_tire = _resolve_tire("targets_from_tire.tire", spec.targets_from_tire.tire, lookup)
+    for i, d in enumerate(spec.design_variables):
+        cv = get_cv(d.cv)
+        if not cv.realisable(base["version"]):
+            raise SpecError(
+                f"design_variables[{i}].cv",
+                f"'{d.cv}' is not realisable in MF {base['version']} (the base tire's version)",
+            )
+    vehicle = vehicle_parameters(spec.vehicle)
+    return {
+        "base_tire": {k: base[k] for k in ("parameters", "version", "tir")},
+        "target_tire": None
+        if target_tire is None
+        else {k: target_tire[k] for k in ("parameters", "version", "tir")},
+        "vehicle": vehicle.model_dump(mode="json"),
+        "maneuvers": [[m.name, dict(m.settings)] for m in spec.maneuvers],
+        "omc": spec.target_omc_names(),
+        "cv_names": [d.cv for d in spec.design_variables],
+        "lb": [float(d.lb) for d in spec.design_variables],
+        "ub": [float(d.ub) for d in spec.design_variables],
+    }
+
+
+def objective_from_spec(
+    spec: JobSpec, target_values: list[float] | None = None, names: list[str] | None = None
+) -> dict:
+    """The objective as ``ga.base.Objective.to_dict`` data (ranges None unless all given).
+
+    ``given_ranges`` keeps the user's ranges (None where not given): the others are measured
+    on generation 0 (:func:`services.objective.complete_ranges`).
+
+    ``target_values``: the simulated OMC of the target tire (``targets_from_tire``) for the
+    criteria ``names`` (default :meth:`JobSpec.target_omc_names`).
+    """
+    if spec.targets is not None:
+        ranges = [t.range for t in spec.targets]
+        return {
+            "targets": [t.value for t in spec.targets],
+            "weights": [t.weight for t in spec.targets],
+            "ranges": None if any(r is None for r in ranges) else ranges,
+            "given_ranges": ranges,
+            "names": [t.omc for t in spec.targets],
+        }
+    assert spec.targets_from_tire is not None and target_values is not None
+    names = list(names) if names is not None else spec.target_omc_names()
+    w = spec.targets_from_tire.weights or {}
+    return {
+        "targets": list(target_values),
+        "weights": [float(w.get(n, 1.0)) for n in names],
+        "ranges": None,
+        "given_ranges": [None] * len(names),
+        "names": names,
+    }
+
+
+def default_design_variables(names: list[str]) -> list[dict]:
+    """``[{cv, lb, ub}]`` with the catalogue's default bounds (helper for examples/UI)."""
+    lb, ub = default_bounds(names)
+    return [
+        {"cv": n, "lb": float(a), "ub": float(b)} for n, a, b in zip(names, lb, ub, strict=True)
+    ]

@@ -1,0 +1,41 @@
+"""State names of jobs, generations and individuals, and which are terminal."""
+
+from __future__ import annotations
+
+from enum import StrEnum
+
+
+class JobStatus(StrEnum):
+    """QUEUED → RUNNING → COMPLETED | FAILED; QUEUED/RUNNING → CANCELLING → CANCELLED."""
+
+    QUEUED = "QUEUED"
+    RUNNING = "RUNNING"
+    CANCELLING = "CANCELLING"
+    COMPLETED = "COMPLETED"
+    FAILED = "FAILED"
+    CANCELLED = "CANCELLED"
+
+
+class GenerationStatus(StrEnum):
+    EVALUATING = "EVALUATING"
+    EVALUATED = "EVALUATED"
+
+
+class IndividualStatus(StrEnum):
+    """PENDING → LEASED → DONE | INVALID (diverged/infeasible: penalty error) | ABANDONED."""
+
+    PENDING = "PENDING"
+    LEASED = "LEASED"
+    DONE = "DONE"
+    INVALID = "INVALID"
+    ABANDONED = "ABANDONED"
+
+
+#: Jobs in these states never change again.
+TERMINAL_JOB = frozenset({JobStatus.COMPLETED, JobStatus.FAILED, JobStatus.CANCELLED})
+#: Jobs a coordinator works on.
+ACTIVE_JOB = frozenset({JobStatus.QUEUED, JobStatus.RUNNING, JobStatus.CANCELLING})
+#: Individuals whose result is final (first writer wins).
+FINAL_INDIVIDUAL = frozenset(
+    {IndividualStatus.DONE, IndividualStatus.INVALID, IndividualStatus.ABANDONED}
+)
