@@ -15,9 +15,10 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[test]'
 	@touch $(STAMP)
 
-## demo: read a shared tire, print its characteristic values, write curve plots and a CSV to $(OUT)
+## demo: show a shared tire, then a short optimization reproducing its OMC (embedded default)
 demo: $(STAMP)
 	$(BIN)/tireopt demo --out $(OUT)
+	$(BIN)/tireopt optimize examples/demo_job.json --out $(OUT)/optimize
 
 ## test: lint + the whole test suite
 test: $(STAMP)

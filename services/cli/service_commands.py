@@ -200,8 +200,23 @@ def optimize_command(
     if status != JobStatus.COMPLETED:
         fail(f"job {status}: {message or 'no result'}")
     (out / "result.tir").write_text(result_tir_text(context, result), encoding="utf-8")
+    with db.transaction() as s:
+        from sqlalchemy import select
+
+        from services.db.models import Generation
+
+        gens = [
+            {"number": g.number, "best_error": g.best_error, "median_error": g.median_error,
+             "size": g.size}
+            for g in s.scalars(select(Generation).where(
+                Generation.job_id == job_id, Generation.status == "EVALUATED"
+            ).order_by(Generation.number))
+        ]  # fmt: skip
+    from services.convergence_plot import write_convergence_plot
+
+    plot = write_convergence_plot(gens, out / "convergence.png", spec.name or "")
     _print_table(console, result)
-    print(f"result: {out / 'result.json'}  tire: {out / 'result.tir'}")
+    print(f"result: {out / 'result.json'}  tire: {out / 'result.tir'}  plot: {plot}")
 
 
 def _print_table(console, result: dict) -> None:

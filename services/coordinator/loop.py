@@ -88,7 +88,6 @@ class Coordinator:
         self.job_ids = job_ids
         self.on_generation = on_generation
         self.id = f"coordinator-{uuid.uuid4().hex[:12]}"
-        self._dispatched: set[tuple[str, int]] = set()
         self._stop = threading.Event()
 
     # ------------------------------------------------------------------ life cycle
@@ -277,6 +276,8 @@ class Coordinator:
             ))  # fmt: skip
             if not rows:
                 return False
+            objective = s.get(Job, job_id).objective
+            known = objective is not None and objective.get("ranges") is not None
             events = []
             for ind in rows:
                 ind.lease_owner = None
@@ -285,10 +286,12 @@ class Coordinator:
                     ind.status = IndividualStatus.ABANDONED
                     ind.reason = f"abandoned after {ind.attempt} attempts"
                     ind.finished_at = now
-                    events.append(("individual", _individual_payload(ind)))
+                    if known:  # else its fitness is announced when generation 0 closes
+                        k = len(objective["names"])
+                        ind.error = float(objective_of(objective).error(np.full((1, k), np.nan))[0])
+                        events.append(("individual", _individual_payload(ind)))
                 else:
                     ind.status = IndividualStatus.PENDING
-                self._dispatched.discard((job_id, ind.generation))
             append_events(s, job_id, events)
         return True
 
@@ -328,6 +331,8 @@ class Coordinator:
                     r.error = float(e)
                     events.append(("individual", _individual_payload(r)))
             opt = optimizer_from_json(gen.optimizer_state)
+            # the wall-clock criterion (max_wall_s) counts the job's time, evaluations included
+            opt._elapsed = (utcnow() - _aware(job.started_at or job.created_at)).total_seconds()
             opt.tell(fitness=err, omc=omc)
             rec = opt.history[-1] if getattr(opt, "history", None) else None
             gen.status = GenerationStatus.EVALUATED

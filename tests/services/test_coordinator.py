@@ -1,0 +1,307 @@
+"""The coordinator against the GA library run by hand, crash/resume, lost batches, cancel, quota.
+
+Reference: :func:`library_run` drives ``ga.make_optimizer`` with ``sim.evaluate`` directly
+(ask → simulate → tell(omc=…), the objective measuring its ranges on generation 0 itself),
+with no database, executor or batching. The service must end with the same best individual.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from sqlalchemy import func, select
+
+from ga.base import MISSING_PENALTY, Objective
+from ga.factory import make_optimizer
+from services.config import Settings
+from services.coordinator import Coordinator
+from services.db.engine import Database
+from services.db.migrate import ensure_schema
+from services.db.models import Generation, Individual, Job, JobEvent
+from services.evaluation import BatchResult
+from services.executors import LocalExecutor
+from services.executors.base import Executor
+from services.jobs import QuotaError, cancel_job, create_job
+from services.security import create_key
+from services.spec import JobSpec, resolve_spec
+from services.states import IndividualStatus, JobStatus
+from tests.paths import MF61_TIR, MF62_TIR
+
+SPEC = {
+    "base_tire": {"tir": MF62_TIR.read_text()},
+    "maneuvers": [{"name": "ramp_steer"}, {"name": "step_steer"}],
+    "targets_from_tire": {"tire": {"tir": MF61_TIR.read_text()}},
+    "design_variables": [{"cv": "ky_nom"}, {"cv": "mu_y_nom"}, {"cv": "alpha_peak_norm"}],
+    "optimizer": {"strategy": "ga", "settings": {"pop0": 10, "pop_min": 6, "max_generations": 4}},
+    "seed": 11,
+}
+
+
+def library_run(data: dict):
+    """The same job through the ``ga``/``sim`` libraries only (the independent reference)."""
+    from sim.evaluation import evaluate
+    from sim.maneuvers.runner import resolve
+    from sim.tire.parameters import MFParameterBatch
+    from sim.vehicle.parameters import VehicleParameters
+
+    spec = JobSpec.model_validate(data)
+    ctx = resolve_spec(spec, lambda _id: None)
+    vehicle = VehicleParameters.model_validate(ctx["vehicle"])
+    maneuvers = resolve([(n, s) for n, s in ctx["maneuvers"]])
+    target = evaluate(
+        MFParameterBatch.from_dict(ctx["target_tire"]["parameters"]), None, vehicle, maneuvers,
+        ctx["omc"],
+    )  # fmt: skip
+    keep = np.isfinite(target.omc[0])
+    names = [n for n, k in zip(ctx["omc"], keep, strict=True) if k]
+    objective = Objective.create(target.omc[0][keep], names=names)
+    base = MFParameterBatch.from_dict(ctx["base_tire"]["parameters"])
+    opt = make_optimizer("ga", spec.design_space(), objective, spec.optimizer.settings, spec.seed)
+    while not opt.done:
+        x = opt.ask()
+        ev = evaluate(x, base, vehicle, maneuvers, names, cv_names=ctx["cv_names"])
+        opt.tell(omc=ev.omc)
+    return opt.result(), names
+
+
+@pytest.fixture(scope="module")
+def reference():
+    return library_run(SPEC)
+
+
+@pytest.fixture(scope="module")
+def executor():
+    ex = LocalExecutor(2)
+    yield ex
+    ex.close()
+
+
+@pytest.fixture
+def service(tmp_path):
+    url = f"sqlite:///{tmp_path / 'svc.db'}"
+    ensure_schema(url)
+    db = Database(url)
+    with db.transaction() as s:
+        create_key(s, "alice")
+    settings = Settings(database_url=url, workers=2, poll_s=0.02)
+    yield db, settings
+    db.dispose()
+
+
+def _submit(db, settings, data=SPEC) -> str:
+    with db.transaction() as s:
+        return create_job(s, 1, JobSpec.model_validate(data), settings).id
+
+
+def _job(db, job_id) -> Job:
+    with db.transaction() as s:
+        return s.get(Job, job_id)
+
+
+def _rows(db, job_id) -> list[Individual]:
+    with db.transaction() as s:
+        return list(s.scalars(select(Individual).where(Individual.job_id == job_id)))
+
+
+def _events(db, job_id) -> list[JobEvent]:
+    with db.transaction() as s:
+        return list(
+            s.scalars(select(JobEvent).where(JobEvent.job_id == job_id).order_by(JobEvent.seq))
+        )
+
+
+def _assert_same_result(result: dict, ref) -> None:
+    opt_result, _names = ref
+    assert result["best_error"] == pytest.approx(opt_result.best_error, rel=1e-12)
+    found = np.array(list(result["cvs"].values()))
+    np.testing.assert_allclose(found, opt_result.best_x, rtol=1e-12)
+    assert result["generations"] == opt_result.generations
+    assert result["evaluations"] == opt_result.evaluations
+    assert result["stop_reason"] == opt_result.stop_reason
+
+
+def test_job_reproduces_the_library_run(service, executor, reference):
+    """Same seed, same spec: the service ends with the library's best individual, one final
+    row per (generation, index), and a gap-free event log with each fitness exactly once."""
+    db, settings = service
+    job_id = _submit(db, settings)
+    status = Coordinator(db, executor, settings).run_until_finished(job_id, timeout_s=300)
+    assert status == JobStatus.COMPLETED
+    job = _job(db, job_id)
+    _assert_same_result(job.result, reference)
+    assert job.objective["names"] == reference[1]  # critical_speed dropped (understeer)
+    rows = _rows(db, job_id)
+    keys = [(r.generation, r.index) for r in rows]
+    assert len(keys) == len(set(keys)) == job.result["evaluations"]
+    assert all(r.status in (IndividualStatus.DONE, IndividualStatus.INVALID) for r in rows)
+    assert min(r.error for r in rows) == job.result["best_error"]
+    terms = sum(row["error"] for row in job.result["omc_table"])
+    assert terms == pytest.approx(job.result["best_error"], rel=1e-9)
+    events = _events(db, job_id)
+    assert [e.seq for e in events] == list(range(1, len(events) + 1))
+    fitness = [
+        (e.payload["generation"], e.payload["index"]) for e in events if e.kind == "individual"
+    ]
+    assert sorted(fitness) == sorted(keys)
+    assert [e.payload["status"] for e in events if e.kind == "status"] == [
+        "QUEUED", "RUNNING", "COMPLETED",
+    ]  # fmt: skip
+
+
+def test_crash_mid_generation_resumes_to_the_same_result(service, reference):
+    """A coordinator (and its process pool) dying mid-generation loses nothing: the next one
+    reclaims the dead process's leases and finishes with the uninterrupted run's result."""
+    db, settings = service
+    job_id = _submit(db, settings)
+    first = LocalExecutor(2)
+    coord = Coordinator(db, first, settings)
+    coord.start()
+    for _ in range(2000):
+        coord.run_once()
+        with db.transaction() as s:
+            gens = s.scalar(select(func.count()).select_from(Generation).where(
+                Generation.job_id == job_id))  # fmt: skip
+            leased = s.scalar(select(func.count()).select_from(Individual).where(
+                Individual.job_id == job_id, Individual.generation == 1,
+                Individual.status == IndividualStatus.LEASED))  # fmt: skip
+        if gens >= 2 and leased:
+            break
+        first.wait(0.02)
+    else:
+        pytest.fail("generation 1 was never dispatched")
+    first.close()  # the crash: in-flight batches and unstored results are gone
+    assert _job(db, job_id).status == JobStatus.RUNNING
+    second = LocalExecutor(2)
+    try:
+        status = Coordinator(db, second, settings).run_until_finished(job_id, timeout_s=300)
+    finally:
+        second.close()
+    assert status == JobStatus.COMPLETED
+    _assert_same_result(_job(db, job_id).result, reference)
+    rows = _rows(db, job_id)
+    keys = [(r.generation, r.index) for r in rows]
+    assert len(keys) == len(set(keys))
+    assert max(r.attempt for r in rows if r.generation == 1) == 2  # re-leased once
+
+
+class DroppingExecutor(Executor):
+    """Forwards batches to a real executor but silently loses every batch holding ``lost``."""
+
+    def __init__(self, inner: Executor, lost: set[int]) -> None:
+        self.inner, self.lost = inner, lost
+        self.owner = inner.owner
+        self.dropped = 0
+
+    @property
+    def slots(self) -> int:
+        return self.inner.slots
+
+    def submit(self, request) -> None:
+        if self.lost & set(request.ids):
+            self.dropped += 1
+            return
+        self.inner.submit(request)
+
+    def completed(self) -> list[BatchResult]:
+        return self.inner.completed()
+
+    def in_flight(self) -> int:
+        return self.inner.in_flight()
+
+    def wait(self, timeout: float) -> None:
+        self.inner.wait(timeout)
+
+    def close(self) -> None:
+        pass
+
+
+def test_lost_batches_are_retried_then_abandoned(service, executor):
+    """A batch that never returns is re-dispatched after its lease expires, and after
+    ``max_attempts`` its individual is ABANDONED with the missing-OMC penalty; the job
+    still completes and the abandonment is in the event log."""
+    db, settings = service
+    settings = settings.model_copy(update={"lease_s": 0.3, "max_attempts": 2,
+                                           "batches_per_worker": 16})  # fmt: skip
+    data = {**SPEC, "optimizer": {"strategy": "ga", "settings": {
+        "pop0": 6, "pop_min": 4, "max_generations": 2}}}  # fmt: skip
+    job_id = _submit(db, settings, data)
+    coord = Coordinator(db, DroppingExecutor(executor, set()), settings)
+    coord.run_once()  # starts the job: generation 0 exists, nothing dispatched yet
+    assert all(r.status == IndividualStatus.PENDING for r in _rows(db, job_id))
+    lost_row = min(_rows(db, job_id), key=lambda r: r.index)
+    coord.executor.lost = {lost_row.id}
+    status = coord.run_until_finished(job_id, timeout_s=120)
+    assert status == JobStatus.COMPLETED
+    row = next(r for r in _rows(db, job_id) if r.id == lost_row.id)
+    assert row.status == IndividualStatus.ABANDONED
+    assert row.attempt == 2 and coord.executor.dropped >= 1
+    k = len(_job(db, job_id).objective["names"])
+    assert row.error == pytest.approx(k * MISSING_PENALTY)
+    abandoned = [e for e in _events(db, job_id) if e.kind == "individual"
+                 and e.payload["id"] == row.id]  # fmt: skip
+    assert len(abandoned) == 1 and abandoned[0].payload["status"] == "ABANDONED"
+
+
+def test_cancel_stops_dispatch(service, executor):
+    """Cancelling a running job ends it CANCELLED at the next pass; no generation follows."""
+    db, settings = service
+    data = {**SPEC, "optimizer": {"strategy": "ga", "settings": {
+        "pop0": 6, "pop_min": 4, "max_generations": 50}}}  # fmt: skip
+    job_id = _submit(db, settings, data)
+    coord = Coordinator(db, executor, settings)
+    for _ in range(2000):
+        coord.run_once()
+        with db.transaction() as s:
+            evaluated = s.scalar(select(func.count()).select_from(Generation).where(
+                Generation.job_id == job_id, Generation.status == "EVALUATED"))  # fmt: skip
+        if evaluated:
+            break
+        executor.wait(0.02)
+    with db.transaction() as s:
+        assert cancel_job(s, s.get(Job, job_id))
+        n_gen = s.scalar(select(func.count()).select_from(Generation).where(
+            Generation.job_id == job_id))  # fmt: skip
+    coord.run_once()
+    assert _job(db, job_id).status == JobStatus.CANCELLED
+    for _ in range(20):  # late results are dropped, nothing advances
+        coord.run_once()
+        executor.wait(0.05)
+    with db.transaction() as s:
+        assert s.scalar(select(func.count()).select_from(Generation).where(
+            Generation.job_id == job_id)) == n_gen  # fmt: skip
+        assert not cancel_job(s, s.get(Job, job_id))  # terminal: nothing to cancel
+    kinds = [e.payload.get("status") for e in _events(db, job_id) if e.kind == "status"]
+    assert kinds[-2:] == ["CANCELLING", "CANCELLED"]
+
+
+def test_running_job_quota_leaves_the_database_unchanged(service):
+    db, settings = service
+    settings = settings.model_copy(update={"max_running_jobs_per_user": 1})
+    _submit(db, settings)
+    with pytest.raises(QuotaError, match="limit 1"):
+        _submit(db, settings)
+    with db.transaction() as s:
+        assert s.scalar(select(func.count()).select_from(Job)) == 1
+        assert s.scalar(select(func.count()).select_from(JobEvent)) == 1
+
+
+def test_results_are_first_writer_wins(service, executor):
+    """A batch delivered twice (with different numbers) is stored once: the first result."""
+    db, settings = service
+    job_id = _submit(db, settings)
+    coord = Coordinator(db, executor, settings)
+    coord._begin(job_id)
+    rows = sorted(_rows(db, job_id), key=lambda r: r.index)[:2]
+    k = len(_job(db, job_id).objective["names"])
+    first = BatchResult(job_id, 0, [r.id for r in rows], [[1.0] * k, [2.0] * k],
+                        ["DONE", "DONE"], [None, None], 0.1)  # fmt: skip
+    second = BatchResult(job_id, 0, [r.id for r in rows], [[9.0] * k, [9.0] * k],
+                         ["DONE", "DONE"], [None, None], 0.1)  # fmt: skip
+    assert coord.store_results(first) == 2
+    assert coord.store_results(second) == 0
+    stored = sorted(_rows(db, job_id), key=lambda r: r.index)[:2]
+    assert [r.omc[0] for r in stored] == [1.0, 2.0]
+    assert _job(db, job_id).evaluations == 2
+    assert math.isfinite(stored[0].eval_s)
