@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 
 
@@ -23,6 +24,7 @@ class BodySizeLimit:
             return
         seen = 0
         too_big = False
+        started = False
 
         async def limited_receive():
             nonlocal seen, too_big
@@ -34,9 +36,20 @@ class BodySizeLimit:
                     raise _TooLargeError
             return message
 
-        try:
-            await self.app(scope, limited_receive, send)
-        except _TooLargeError:
+        async def guarded_send(message) -> None:
+            # The app may turn the receive error into a response of its own (FastAPI answers
+            # 400 "error parsing the body" to any exception while reading the body): drop it,
+            # the 413 below replaces it.
+            nonlocal started
+            if too_big:
+                return
+            if message["type"] == "http.response.start":
+                started = True
+            await send(message)
+
+        with contextlib.suppress(_TooLargeError):
+            await self.app(scope, limited_receive, guarded_send)
+        if too_big and not started:
             await self._reject(send)
 
     async def _reject(self, send) -> None:

@@ -13,9 +13,11 @@ import threading
 from contextlib import asynccontextmanager
 
 from fastapi import FastAPI, Request
+from fastapi.exception_handlers import http_exception_handler
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from fastapi.routing import APIRoute
+from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from api.limits import BodySizeLimit
 from api.routes import catalog, health, jobs, simulations, tires
@@ -85,6 +87,10 @@ def create_app(settings: Settings | None = None, *, run_coordinator: bool | None
         generate_unique_id_function=_operation_id,
     )
     for module in (jobs, tires, simulations, catalog, health):
+        for route in module.router.routes:
+            if isinstance(route, APIRoute) and route.summary is None:
+                # "Create job" rather than FastAPI's "Create Job Route" (docs, generated client).
+                route.summary = _operation_id(route).replace("_", " ").capitalize()
         app.include_router(module.router)
 
     @app.exception_handler(SpecError)
@@ -97,6 +103,17 @@ def create_app(settings: Settings | None = None, *, run_coordinator: bool | None
     @app.exception_handler(RequestValidationError)
     async def _validation_error(_request: Request, exc: RequestValidationError):
         return JSONResponse(_validation_body(list(exc.errors())), 422)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http_error(request: Request, exc: StarletteHTTPException):
+        # FastAPI answers 400 "There was an error parsing the body" when the body is not
+        # UTF-8 (its JSON decode errors are 422 ``json_invalid``): make both the same 422.
+        if exc.status_code == 400 and isinstance(exc.__cause__, UnicodeDecodeError):
+            msg = f"JSON decode error: body is not UTF-8 ({exc.__cause__.reason})"
+            return JSONResponse(
+                {"detail": [{"loc": ["body"], "msg": msg, "type": "json_invalid"}]}, 422
+            )
+        return await http_exception_handler(request, exc)
 
     app.add_middleware(BodySizeLimit, max_bytes=settings.max_body_bytes)
     return app

@@ -14,6 +14,7 @@ catalogue's ``unit``).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Annotated, Any, Literal
 
@@ -211,33 +212,38 @@ class JobSpec(_Strict):
         )
 
     def check_optimizer(self) -> None:
-        """Build the optimizer once: bad settings raise naming the setting."""
+        """Build the optimizer once: bad settings raise naming the setting.
+
+        The cost cap is checked on the raw settings first, so that a huge population is
+        refused before anything is allocated for it.
+        """
+        self._check_cost(self.optimizer.settings)
         try:
             opt = make_optimizer(
                 self.optimizer.strategy, self.design_space(), None, self.optimizer.settings, 0
             )
         except SettingsError as exc:
             raise ValueError(f"optimizer.settings: {exc}") from None
-        cost = self.cost(opt)
-        if cost is None:
-            return
+        self._check_cost({"max_generations": opt.settings.max_generations,
+                          "pop0": getattr(opt.settings, "pop0", None),
+                          "popsize": getattr(opt.settings, "popsize", None)})  # fmt: skip
+
+    def _check_cost(self, settings: dict) -> None:
         from services.config import get_settings
 
+        def number(key: str) -> int | None:
+            v = settings.get(key)
+            return int(v) if isinstance(v, int | float) and math.isfinite(v) and v > 0 else None
+
+        gens = number("max_generations") or 100
+        pop = number("pop0") or number("popsize") or 120
+        cost = pop * gens * len(self.maneuvers)
         cap = get_settings().max_job_cost
         if cost > cap:
             raise ValueError(
                 f"optimizer.settings: population × generations × maneuvers = {cost} exceeds "
                 f"the server's cap of {cap}"
             )
-
-    def cost(self, opt=None) -> int | None:
-        """Upper bound of population × generations × maneuvers (the compute cap's measure)."""
-        s = getattr(opt, "settings", None)
-        gens = getattr(s, "max_generations", None)
-        if gens is None:
-            return None
-        pop = getattr(s, "pop0", None) or getattr(s, "popsize", None) or 120
-        return int(pop) * int(gens) * len(self.maneuvers)
 
 
 _STRATEGIES_CHECK = STRATEGIES  # the Literal above must list the same strategies

@@ -5,9 +5,10 @@ from __future__ import annotations
 from fastapi import APIRouter
 
 from api.deps import CurrentUser
+from api.responses import UNAUTHORIZED
 from api.schemas import CVEntry, ManeuverEntry, OMCEntry
 
-router = APIRouter(prefix="/v1/catalog", tags=["catalog"])
+router = APIRouter(prefix="/v1/catalog", tags=["catalog"], responses=UNAUTHORIZED)
 
 
 @router.get("/cvs", response_model=list[CVEntry])

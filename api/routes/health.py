@@ -7,22 +7,28 @@ from fastapi.responses import JSONResponse
 from sqlalchemy import text
 
 from api.deps import DatabaseDep
+from api.schemas import HealthStatus
 
 router = APIRouter(tags=["health"])
 
 
-@router.get("/healthz")
-def healthz_route() -> dict:
+@router.get("/healthz", response_model=HealthStatus)
+def healthz_route() -> HealthStatus:
     """Liveness: the process answers (no authentication)."""
-    return {"status": "ok"}
+    return HealthStatus(status="ok")
 
 
-@router.get("/readyz", responses={503: {"description": "Database not ready"}})
+@router.get(
+    "/readyz",
+    response_model=HealthStatus,
+    responses={503: {"model": HealthStatus, "description": "Database not ready"}},
+)
 def readyz_route(db: DatabaseDep):
     """Readiness: the database answers and is migrated (no authentication)."""
     try:
         with db.transaction() as s:
             s.execute(text("SELECT 1 FROM jobs LIMIT 1"))
     except Exception as exc:
-        return JSONResponse({"status": "unavailable", "detail": type(exc).__name__}, 503)
-    return {"status": "ready"}
+        body = HealthStatus(status="unavailable", detail=type(exc).__name__)
+        return JSONResponse(body.model_dump(exclude_none=True), 503)
+    return HealthStatus(status="ready")

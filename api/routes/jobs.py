@@ -7,14 +7,22 @@ import asyncio
 from collections.abc import AsyncIterator
 from typing import Annotated
 
-from fastapi import APIRouter, Header, HTTPException, Path, Query, Request, Response
+from fastapi import APIRouter, Depends, Header, HTTPException, Path, Query, Request, Response
 from fastapi.responses import PlainTextResponse
 from fastapi.sse import EventSourceResponse, ServerSentEvent
 from sqlalchemy import func, select
 
 from api.deps import CurrentUser, DatabaseDep, SessionDep, SettingsDep
+from api.responses import (
+    NOT_MODIFIED,
+    TOO_LARGE,
+    TOO_MANY_JOBS,
+    UNAUTHORIZED,
+    conflict,
+    json_content,
+    not_found,
+)
 from api.schemas import (
-    ErrorMessage,
     EventOut,
     GenerationOut,
     IndividualOut,
@@ -29,9 +37,9 @@ from services.results import result_tir_text
 from services.spec import JobSpec
 from services.states import TERMINAL_JOB, JobStatus
 
-router = APIRouter(prefix="/v1/jobs", tags=["jobs"])
+router = APIRouter(prefix="/v1/jobs", tags=["jobs"], responses=UNAUTHORIZED)
 
-NOT_FOUND = {404: {"model": ErrorMessage, "description": "No such job of yours"}}
+NOT_FOUND = not_found("job")
 
 
 def _summary_fields(s, job: Job) -> dict:
@@ -72,7 +80,7 @@ def _owned(s, user, job_id: str) -> Job:
     "",
     status_code=201,
     response_model=JobOut,
-    responses={404: {"model": ErrorMessage}, 429: {"model": ErrorMessage}},
+    responses={**TOO_LARGE, **TOO_MANY_JOBS},
 )
 def create_job_route(spec: JobSpec, user: CurrentUser, s: SessionDep, settings: SettingsDep):
     """Submit a job (validated against the catalogues; QUEUED until a coordinator starts it)."""
@@ -100,7 +108,7 @@ def list_jobs_route(
 @router.get(
     "/{job_id}",
     response_model=JobOut,
-    responses={**NOT_FOUND, 304: {"description": "Not modified (If-None-Match)"}},
+    responses={**NOT_FOUND, **NOT_MODIFIED},
 )
 def get_job_route(
     job_id: str,
@@ -121,7 +129,7 @@ def get_job_route(
 @router.post(
     "/{job_id}/cancel",
     response_model=JobOut,
-    responses={**NOT_FOUND, 409: {"model": ErrorMessage, "description": "Already finished"}},
+    responses={**NOT_FOUND, **conflict("The job has already ended")},
 )
 def cancel_job_route(job_id: str, user: CurrentUser, s: SessionDep):
     """Request cancellation: QUEUED/RUNNING → CANCELLING → CANCELLED (by the coordinator)."""
@@ -188,26 +196,46 @@ def list_events_route(
     ]
 
 
+#: Largest event cursor accepted (``Last-Event-ID`` / ``?after=``): events.seq is a 32-bit int.
+MAX_CURSOR = 2**31 - 1
+
+
+def _stream_cursor(
+    job_id: str,
+    user: CurrentUser,
+    db: DatabaseDep,
+    last_event_id: Annotated[str | None, Header()] = None,
+    after: Annotated[int | None, Query(ge=0, le=MAX_CURSOR)] = None,
+) -> int:
+    """The stream's start cursor, checked before the response starts (unknown job → 404).
+
+    The stream body runs after the 200 has been sent, so the ownership check cannot live
+    there. ``Last-Event-ID`` wins over ``?after=`` when it is a decimal number in range; any
+    other value (a client's opaque id) is ignored.
+    """
+    with db.transaction() as s:
+        _owned(s, user, job_id)
+    cursor = after or 0
+    if last_event_id is not None:
+        raw = last_event_id.strip()
+        if raw.isascii() and raw.isdigit() and int(raw) <= MAX_CURSOR:
+            cursor = int(raw)
+    return cursor
+
+
 @router.get(
     "/{job_id}/stream",
     response_class=EventSourceResponse,
-    responses={**NOT_FOUND, 200: {"content": {"text/event-stream": {}}}},
+    responses=json_content({**UNAUTHORIZED, **NOT_FOUND}),
 )
 async def stream_job_route(
     job_id: str,
     request: Request,
-    user: CurrentUser,
     db: DatabaseDep,
-    last_event_id: Annotated[str | None, Header()] = None,
-    after: Annotated[int | None, Query(ge=0, le=2**31 - 1)] = None,
+    cursor: Annotated[int, Depends(_stream_cursor)],
 ) -> AsyncIterator[ServerSentEvent]:
     """Server-Sent Events of the job's event log: ``id`` = seq, ``event`` = kind, ``data`` =
     payload (JSON). Resumes after ``Last-Event-ID`` (or ``?after=``); ends when the job ends."""
-    with db.transaction() as s:
-        _owned(s, user, job_id)
-    cursor = after or 0
-    if last_event_id is not None and last_event_id.strip().isdigit():
-        cursor = int(last_event_id.strip())
     while True:
         with db.transaction() as s:
             events = events_after(s, job_id, cursor, 500)
@@ -233,7 +261,7 @@ def _finished(s, user, job_id: str) -> Job:
 @router.get(
     "/{job_id}/result",
     response_model=ResultOut,
-    responses={**NOT_FOUND, 409: {"model": ErrorMessage, "description": "Not finished"}},
+    responses={**NOT_FOUND, **conflict("The job has not finished (or has no result)")},
 )
 def get_result_route(job_id: str, user: CurrentUser, s: SessionDep):
     """Best CVs, MF parameters, OMC vs target table, stop reason, generations, wall time."""
@@ -243,11 +271,9 @@ def get_result_route(job_id: str, user: CurrentUser, s: SessionDep):
 @router.get(
     "/{job_id}/result.tir",
     response_class=PlainTextResponse,
-    responses={
-        **NOT_FOUND,
-        409: {"model": ErrorMessage, "description": "Not finished or no best individual"},
-        200: {"content": {"text/plain": {}}},
-    },
+    responses=json_content(
+        {**UNAUTHORIZED, **NOT_FOUND, **conflict("Not finished or no best individual")}
+    ),
 )
 def get_result_tir_route(job_id: str, user: CurrentUser, s: SessionDep):
     """The best tire as a ``.tir`` file built on the base tire's file."""

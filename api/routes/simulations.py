@@ -7,17 +7,21 @@ import math
 from fastapi import APIRouter, HTTPException
 
 from api.deps import CurrentUser, SessionDep, SettingsDep
-from api.schemas import ErrorMessage, SimulationOut, SimulationRequest
+from api.responses import TOO_LARGE, UNAUTHORIZED, not_found
+from api.schemas import SimulationOut, SimulationRequest
 from services.spec import SpecError, parse_tire_text, vehicle_parameters
 from services.tires import get_tire
 
-router = APIRouter(prefix="/v1/simulations", tags=["simulations"])
+router = APIRouter(prefix="/v1/simulations", tags=["simulations"], responses=UNAUTHORIZED)
 
 
 @router.post(
     "",
     response_model=SimulationOut,
-    responses={404: {"model": ErrorMessage}, 413: {"model": ErrorMessage}},
+    responses={
+        **not_found("tire"),
+        413: {**TOO_LARGE[413], "description": "Body too large or too many tires"},
+    },
 )
 def simulate_route(
     body: SimulationRequest, user: CurrentUser, s: SessionDep, settings: SettingsDep
@@ -47,7 +51,13 @@ def simulate_route(
     except ValueError as exc:
         raise SpecError("tires", str(exc)) from None
     names = [m.name for m in body.maneuvers]
-    omc = [get_omc(n).name for n in body.omc] if body.omc else omc_names(names)
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise SpecError("maneuvers", f"listed more than once: {', '.join(dup)}")
+    try:  # an unknown name is UnknownOMCError (a ValueError): 422, not 500
+        omc = [get_omc(n).name for n in body.omc] if body.omc else omc_names(names)
+    except ValueError as exc:
+        raise SpecError("omc", str(exc)) from None
     for n in omc:
         if get_omc(n).maneuver not in names:
             raise SpecError("omc", f"'{n}' needs maneuver '{get_omc(n).maneuver}' in 'maneuvers'")

@@ -8,15 +8,16 @@ import numpy as np
 from fastapi import APIRouter, HTTPException
 
 from api.deps import CurrentUser, SessionDep
-from api.schemas import CVValue, ErrorMessage, TireOut, TireSummary, TireUpload
+from api.responses import TOO_LARGE, UNAUTHORIZED, not_found
+from api.schemas import CVValue, TireOut, TireSummary, TireUpload
 from services.tires import create_tire, get_tire, list_tires
 
-router = APIRouter(prefix="/v1/tires", tags=["tires"])
+router = APIRouter(prefix="/v1/tires", tags=["tires"], responses=UNAUTHORIZED)
 
-NOT_FOUND = {404: {"model": ErrorMessage, "description": "No such tire of yours"}}
+NOT_FOUND = not_found("tire")
 
 
-@router.post("", status_code=201, response_model=TireOut)
+@router.post("", status_code=201, response_model=TireOut, responses=TOO_LARGE)
 def upload_tire_route(body: TireUpload, user: CurrentUser, s: SessionDep):
     """Store a ``.tir`` file (parsed: a bad file is 422 naming the line)."""
     return TireOut.model_validate(

@@ -53,7 +53,7 @@ class ManeuverSettings(BaseModel):
     name: ClassVar[str]
     title: ClassVar[str]
     standard: ClassVar[str]
-    dt_s: float = Field(0.01, gt=0, le=0.05, description="Integration step [s]")
+    dt_s: float = Field(0.01, ge=5e-4, le=0.05, description="Integration step [s]")
 
     def calibration(self) -> tuple[float, float] | None:
         """``(speed [m/s], a_y target [m/s²])`` if the amplitude is per-individual."""
@@ -95,7 +95,7 @@ class RampSteer(ManeuverSettings):
     title: ClassVar[str] = "Ramp steer (steady-state circular driving)"
     standard: ClassVar[str] = "ISO 4138:2021 constant speed, continuous steer increase"
     dt_s: float = Field(
-        0.03, gt=0, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
+        0.03, ge=5e-4, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
     )
     speed_kmh: float = Field(80.0, gt=5, le=250, description="Constant speed [km/h]")
     rate_deg_s: float = Field(2.0, gt=0, le=50, description="Steering-wheel angle rate [deg/s]")
@@ -128,7 +128,7 @@ class StepSteer(ManeuverSettings):
     title: ClassVar[str] = "Step steer"
     standard: ClassVar[str] = "ISO 7401:2011 §10"
     dt_s: float = Field(
-        0.005, gt=0, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
+        0.005, ge=5e-4, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
     )
     speed_kmh: float = Field(80.0, gt=5, le=250, description="Constant speed [km/h]")
     ay_target: float = Field(4.0, gt=0, le=12, description="Steady-state a_y of the step [m/s²]")
@@ -165,7 +165,7 @@ class SingleSine(ManeuverSettings):
     title: ClassVar[str] = "Single sine steer"
     standard: ClassVar[str] = "ISO 7401:2011 §11 (one period)"
     dt_s: float = Field(
-        0.01, gt=0, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
+        0.01, ge=5e-4, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
     )
     speed_kmh: float = Field(80.0, gt=5, le=250, description="Constant speed [km/h]")
     frequency_hz: float = Field(0.5, gt=0.05, le=3, description="Sine frequency [Hz]")
@@ -198,7 +198,7 @@ class FrequencyResponse(ManeuverSettings):
     title: ClassVar[str] = "Frequency response (sine sweep)"
     standard: ClassVar[str] = "ISO 7401:2011 §14 (swept continuous sine)"
     dt_s: float = Field(
-        0.00625, gt=0, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
+        0.00625, ge=5e-4, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
     )
     speed_kmh: float = Field(80.0, gt=5, le=250, description="Constant speed [km/h]")
     f_start_hz: float = Field(0.1, gt=0.01, le=1, description="Sweep start frequency [Hz]")
@@ -236,7 +236,7 @@ class StraightBraking(ManeuverSettings):
     title: ClassVar[str] = "Straight-line braking"
     standard: ClassVar[str] = "ISO 21994:2022-like (slip-controlled full braking)"
     dt_s: float = Field(
-        0.01, gt=0, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
+        0.01, ge=5e-4, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
     )
     speed_kmh: float = Field(100.0, gt=20, le=250, description="Initial speed [km/h]")
     decel_demand: float = Field(
@@ -265,7 +265,7 @@ class BrakingInTurn(ManeuverSettings):
     title: ClassVar[str] = "Braking in a turn"
     standard: ClassVar[str] = "ISO 7975:2019 (open loop, one deceleration)"
     dt_s: float = Field(
-        0.004, gt=0, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
+        0.004, ge=5e-4, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
     )
     speed_kmh: float = Field(80.0, gt=20, le=200, description="Initial speed [km/h]")
     ay_initial: float = Field(5.0, gt=0, le=10, description="Initial lateral acceleration [m/s²]")
@@ -300,7 +300,7 @@ class StraightRunning(ManeuverSettings):
     title: ClassVar[str] = "Straight running (fixed control)"
     standard: ClassVar[str] = "drift/pull test, fixed steering (ply steer and conicity)"
     dt_s: float = Field(
-        0.04, gt=0, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
+        0.04, ge=5e-4, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
     )
     speed_kmh: float = Field(100.0, gt=10, le=250, description="Constant speed [km/h]")
     t_start_s: float = Field(2.0, ge=0.5, le=10, description="Settling before evaluation [s]")
@@ -319,7 +319,7 @@ class Weave(ManeuverSettings):
     title: ClassVar[str] = "On-centre weave"
     standard: ClassVar[str] = "ISO 13674-1:2023-like (without steering torque)"
     dt_s: float = Field(
-        0.01, gt=0, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
+        0.01, ge=5e-4, le=0.05, description="Integration step [s] (docs/vehicle-convergence.md)"
     )
     speed_kmh: float = Field(100.0, gt=20, le=250, description="Constant speed [km/h]")
     frequency_hz: float = Field(0.2, gt=0.05, le=2, description="Weave frequency [Hz]")

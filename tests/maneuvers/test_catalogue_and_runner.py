@@ -98,6 +98,7 @@ def test_unknown_maneuver_is_rejected_with_the_known_names():
         ("ramp_steer", {"rate_deg_s": -1.0}, "rate_deg_s"),
         ("ramp_steer", {"speed_kmh": 0.0}, "speed_kmh"),
         ("step_steer", {"dt_s": 0.0}, "dt_s"),
+        ("ramp_steer", {"dt_s": 1e-12}, "dt_s"),  # would allocate petabytes
         ("single_sine", {"ay_target": 20.0}, "ay_target"),
         ("weave", {"cycles": "many"}, "cycles"),
         ("ramp_steer", {"rate": 2.0}, "rate"),  # unknown field

@@ -1,0 +1,91 @@
+"""Contains all the data models used in inputs/outputs"""
+
+from .cv_entry import CVEntry
+from .cv_value import CVValue
+from .design_variable import DesignVariable
+from .error_message import ErrorMessage
+from .event_out import EventOut
+from .event_out_payload import EventOutPayload
+from .generation_out import GenerationOut
+from .health_status import HealthStatus
+from .http_validation_error import HTTPValidationError
+from .individual_out import IndividualOut
+from .individual_out_cvs import IndividualOutCvs
+from .job_out import JobOut
+from .job_out_spec import JobOutSpec
+from .job_spec import JobSpec
+from .job_spec_vehicle_type_0 import JobSpecVehicleType0
+from .job_status import JobStatus
+from .job_summary import JobSummary
+from .maneuver_entry import ManeuverEntry
+from .maneuver_entry_settings import ManeuverEntrySettings
+from .maneuver_ref import ManeuverRef
+from .maneuver_ref_settings import ManeuverRefSettings
+from .omc_entry import OMCEntry
+from .omc_row import OMCRow
+from .optimizer_spec import OptimizerSpec
+from .optimizer_spec_settings import OptimizerSpecSettings
+from .optimizer_spec_strategy import OptimizerSpecStrategy
+from .result_out import ResultOut
+from .result_out_best_individual_type_0 import ResultOutBestIndividualType0
+from .result_out_cvs import ResultOutCvs
+from .result_out_mf_parameters import ResultOutMfParameters
+from .simulation_out import SimulationOut
+from .simulation_request import SimulationRequest
+from .simulation_request_vehicle_type_0 import SimulationRequestVehicleType0
+from .target import Target
+from .targets_from_tire import TargetsFromTire
+from .targets_from_tire_weights_type_0 import TargetsFromTireWeightsType0
+from .tire_out import TireOut
+from .tire_out_parameters import TireOutParameters
+from .tire_ref import TireRef
+from .tire_summary import TireSummary
+from .tire_upload import TireUpload
+from .validation_error import ValidationError
+from .validation_error_context import ValidationErrorContext
+
+__all__ = (
+    "CVEntry",
+    "CVValue",
+    "DesignVariable",
+    "ErrorMessage",
+    "EventOut",
+    "EventOutPayload",
+    "GenerationOut",
+    "HealthStatus",
+    "HTTPValidationError",
+    "IndividualOut",
+    "IndividualOutCvs",
+    "JobOut",
+    "JobOutSpec",
+    "JobSpec",
+    "JobSpecVehicleType0",
+    "JobStatus",
+    "JobSummary",
+    "ManeuverEntry",
+    "ManeuverEntrySettings",
+    "ManeuverRef",
+    "ManeuverRefSettings",
+    "OMCEntry",
+    "OMCRow",
+    "OptimizerSpec",
+    "OptimizerSpecSettings",
+    "OptimizerSpecStrategy",
+    "ResultOut",
+    "ResultOutBestIndividualType0",
+    "ResultOutCvs",
+    "ResultOutMfParameters",
+    "SimulationOut",
+    "SimulationRequest",
+    "SimulationRequestVehicleType0",
+    "Target",
+    "TargetsFromTire",
+    "TargetsFromTireWeightsType0",
+    "TireOut",
+    "TireOutParameters",
+    "TireRef",
+    "TireSummary",
+    "TireUpload",
+    "ValidationError",
+    "ValidationErrorContext",
+)

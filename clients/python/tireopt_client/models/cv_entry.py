@@ -1,0 +1,101 @@
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, TypeVar, cast
+
+from attrs import define as _attrs_define
+from attrs import field as _attrs_field
+
+T = TypeVar("T", bound="CVEntry")
+
+
+@_attrs_define
+class CVEntry:
+    """
+    Attributes:
+        default_bounds (list[float]):
+        description (str):
+        group (str):
+        name (str):
+        symbol (str):
+        unit (str):
+    """
+
+    default_bounds: list[float]
+    description: str
+    group: str
+    name: str
+    symbol: str
+    unit: str
+    additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        default_bounds = self.default_bounds
+
+        description = self.description
+
+        group = self.group
+
+        name = self.name
+
+        symbol = self.symbol
+
+        unit = self.unit
+
+        field_dict: dict[str, Any] = {}
+        field_dict.update(self.additional_properties)
+        field_dict.update(
+            {
+                "default_bounds": default_bounds,
+                "description": description,
+                "group": group,
+                "name": name,
+                "symbol": symbol,
+                "unit": unit,
+            }
+        )
+
+        return field_dict
+
+    @classmethod
+    def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
+        d = dict(src_dict)
+        default_bounds = cast(list[float], d.pop("default_bounds"))
+
+        description = d.pop("description")
+
+        group = d.pop("group")
+
+        name = d.pop("name")
+
+        symbol = d.pop("symbol")
+
+        unit = d.pop("unit")
+
+        cv_entry = cls(
+            default_bounds=default_bounds,
+            description=description,
+            group=group,
+            name=name,
+            symbol=symbol,
+            unit=unit,
+        )
+
+        cv_entry.additional_properties = d
+        return cv_entry
+
+    @property
+    def additional_keys(self) -> list[str]:
+        return list(self.additional_properties.keys())
+
+    def __getitem__(self, key: str) -> Any:
+        return self.additional_properties[key]
+
+    def __setitem__(self, key: str, value: Any) -> None:
+        self.additional_properties[key] = value
+
+    def __delitem__(self, key: str) -> None:
+        del self.additional_properties[key]
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.additional_properties

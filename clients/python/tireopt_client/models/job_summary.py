@@ -1,0 +1,191 @@
+from __future__ import annotations
+
+import datetime
+from collections.abc import Mapping
+from typing import Any, TypeVar, cast
+
+from attrs import define as _attrs_define
+from attrs import field as _attrs_field
+
+from ..models.job_status import JobStatus
+
+T = TypeVar("T", bound="JobSummary")
+
+
+@_attrs_define
+class JobSummary:
+    """
+    Attributes:
+        best_error (float | None): Best Err so far [%]
+        created_at (datetime.datetime):
+        evaluations (int):
+        finished_at (datetime.datetime | None):
+        generations (int): Generations told so far
+        id (str):
+        name (None | str):
+        seed (int):
+        started_at (datetime.datetime | None):
+        status (JobStatus): QUEUED → RUNNING → COMPLETED | FAILED; QUEUED/RUNNING → CANCELLING → CANCELLED.
+        version (int):
+    """
+
+    best_error: float | None
+    created_at: datetime.datetime
+    evaluations: int
+    finished_at: datetime.datetime | None
+    generations: int
+    id: str
+    name: None | str
+    seed: int
+    started_at: datetime.datetime | None
+    status: JobStatus
+    version: int
+    additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        best_error: float | None
+        best_error = self.best_error
+
+        created_at = self.created_at.isoformat()
+
+        evaluations = self.evaluations
+
+        finished_at: None | str
+        if isinstance(self.finished_at, datetime.datetime):
+            finished_at = self.finished_at.isoformat()
+        else:
+            finished_at = self.finished_at
+
+        generations = self.generations
+
+        id = self.id
+
+        name: None | str
+        name = self.name
+
+        seed = self.seed
+
+        started_at: None | str
+        if isinstance(self.started_at, datetime.datetime):
+            started_at = self.started_at.isoformat()
+        else:
+            started_at = self.started_at
+
+        status = self.status.value
+
+        version = self.version
+
+        field_dict: dict[str, Any] = {}
+        field_dict.update(self.additional_properties)
+        field_dict.update(
+            {
+                "best_error": best_error,
+                "created_at": created_at,
+                "evaluations": evaluations,
+                "finished_at": finished_at,
+                "generations": generations,
+                "id": id,
+                "name": name,
+                "seed": seed,
+                "started_at": started_at,
+                "status": status,
+                "version": version,
+            }
+        )
+
+        return field_dict
+
+    @classmethod
+    def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
+        d = dict(src_dict)
+
+        def _parse_best_error(data: object) -> float | None:
+            if data is None:
+                return data
+            return cast(float | None, data)
+
+        best_error = _parse_best_error(d.pop("best_error"))
+
+        created_at = datetime.datetime.fromisoformat(d.pop("created_at"))
+
+        evaluations = d.pop("evaluations")
+
+        def _parse_finished_at(data: object) -> datetime.datetime | None:
+            if data is None:
+                return data
+            try:
+                if not isinstance(data, str):
+                    raise TypeError()
+                finished_at_type_0 = datetime.datetime.fromisoformat(data)
+
+                return finished_at_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(datetime.datetime | None, data)
+
+        finished_at = _parse_finished_at(d.pop("finished_at"))
+
+        generations = d.pop("generations")
+
+        id = d.pop("id")
+
+        def _parse_name(data: object) -> None | str:
+            if data is None:
+                return data
+            return cast(None | str, data)
+
+        name = _parse_name(d.pop("name"))
+
+        seed = d.pop("seed")
+
+        def _parse_started_at(data: object) -> datetime.datetime | None:
+            if data is None:
+                return data
+            try:
+                if not isinstance(data, str):
+                    raise TypeError()
+                started_at_type_0 = datetime.datetime.fromisoformat(data)
+
+                return started_at_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(datetime.datetime | None, data)
+
+        started_at = _parse_started_at(d.pop("started_at"))
+
+        status = JobStatus(d.pop("status"))
+
+        version = d.pop("version")
+
+        job_summary = cls(
+            best_error=best_error,
+            created_at=created_at,
+            evaluations=evaluations,
+            finished_at=finished_at,
+            generations=generations,
+            id=id,
+            name=name,
+            seed=seed,
+            started_at=started_at,
+            status=status,
+            version=version,
+        )
+
+        job_summary.additional_properties = d
+        return job_summary
+
+    @property
+    def additional_keys(self) -> list[str]:
+        return list(self.additional_properties.keys())
+
+    def __getitem__(self, key: str) -> Any:
+        return self.additional_properties[key]
+
+    def __setitem__(self, key: str, value: Any) -> None:
+        self.additional_properties[key] = value
+
+    def __delitem__(self, key: str) -> None:
+        del self.additional_properties[key]
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.additional_properties

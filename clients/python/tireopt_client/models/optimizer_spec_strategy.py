@@ -1,0 +1,10 @@
+from enum import StrEnum
+
+
+class OptimizerSpecStrategy(StrEnum):
+    CMAES = "cmaes"
+    DE = "de"
+    GA = "ga"
+
+    def __str__(self) -> str:
+        return str(self.value)

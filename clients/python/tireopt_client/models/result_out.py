@@ -1,0 +1,185 @@
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any, TypeVar, cast
+
+from attrs import define as _attrs_define
+from attrs import field as _attrs_field
+
+if TYPE_CHECKING:
+    from ..models.omc_row import OMCRow
+    from ..models.result_out_best_individual_type_0 import ResultOutBestIndividualType0
+    from ..models.result_out_cvs import ResultOutCvs
+    from ..models.result_out_mf_parameters import ResultOutMfParameters
+
+
+T = TypeVar("T", bound="ResultOut")
+
+
+@_attrs_define
+class ResultOut:
+    """
+    Attributes:
+        best_error (float | None):
+        best_individual (None | ResultOutBestIndividualType0):
+        cvs (ResultOutCvs):
+        evaluations (int):
+        generations (int):
+        mf_parameters (ResultOutMfParameters): MF parameters changed from the base
+        omc_table (list[OMCRow]):
+        status (str):
+        stop_reason (None | str):
+        wall_s (float):
+    """
+
+    best_error: float | None
+    best_individual: None | ResultOutBestIndividualType0
+    cvs: ResultOutCvs
+    evaluations: int
+    generations: int
+    mf_parameters: ResultOutMfParameters
+    omc_table: list[OMCRow]
+    status: str
+    stop_reason: None | str
+    wall_s: float
+    additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        from ..models.result_out_best_individual_type_0 import ResultOutBestIndividualType0  # noqa: PLC0415
+
+        best_error: float | None
+        best_error = self.best_error
+
+        best_individual: dict[str, Any] | None
+        if isinstance(self.best_individual, ResultOutBestIndividualType0):
+            best_individual = self.best_individual.to_dict()
+        else:
+            best_individual = self.best_individual
+
+        cvs = self.cvs.to_dict()
+
+        evaluations = self.evaluations
+
+        generations = self.generations
+
+        mf_parameters = self.mf_parameters.to_dict()
+
+        omc_table = []
+        for omc_table_item_data in self.omc_table:
+            omc_table_item = omc_table_item_data.to_dict()
+            omc_table.append(omc_table_item)
+
+        status = self.status
+
+        stop_reason: None | str
+        stop_reason = self.stop_reason
+
+        wall_s = self.wall_s
+
+        field_dict: dict[str, Any] = {}
+        field_dict.update(self.additional_properties)
+        field_dict.update(
+            {
+                "best_error": best_error,
+                "best_individual": best_individual,
+                "cvs": cvs,
+                "evaluations": evaluations,
+                "generations": generations,
+                "mf_parameters": mf_parameters,
+                "omc_table": omc_table,
+                "status": status,
+                "stop_reason": stop_reason,
+                "wall_s": wall_s,
+            }
+        )
+
+        return field_dict
+
+    @classmethod
+    def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
+        from ..models.omc_row import OMCRow  # noqa: PLC0415
+        from ..models.result_out_best_individual_type_0 import ResultOutBestIndividualType0  # noqa: PLC0415
+        from ..models.result_out_cvs import ResultOutCvs  # noqa: PLC0415
+        from ..models.result_out_mf_parameters import ResultOutMfParameters  # noqa: PLC0415
+
+        d = dict(src_dict)
+
+        def _parse_best_error(data: object) -> float | None:
+            if data is None:
+                return data
+            return cast(float | None, data)
+
+        best_error = _parse_best_error(d.pop("best_error"))
+
+        def _parse_best_individual(data: object) -> None | ResultOutBestIndividualType0:
+            if data is None:
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                best_individual_type_0 = ResultOutBestIndividualType0.from_dict(data)
+
+                return best_individual_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | ResultOutBestIndividualType0, data)
+
+        best_individual = _parse_best_individual(d.pop("best_individual"))
+
+        cvs = ResultOutCvs.from_dict(d.pop("cvs"))
+
+        evaluations = d.pop("evaluations")
+
+        generations = d.pop("generations")
+
+        mf_parameters = ResultOutMfParameters.from_dict(d.pop("mf_parameters"))
+
+        omc_table = []
+        _omc_table = d.pop("omc_table")
+        for omc_table_item_data in _omc_table:
+            omc_table_item = OMCRow.from_dict(omc_table_item_data)
+
+            omc_table.append(omc_table_item)
+
+        status = d.pop("status")
+
+        def _parse_stop_reason(data: object) -> None | str:
+            if data is None:
+                return data
+            return cast(None | str, data)
+
+        stop_reason = _parse_stop_reason(d.pop("stop_reason"))
+
+        wall_s = d.pop("wall_s")
+
+        result_out = cls(
+            best_error=best_error,
+            best_individual=best_individual,
+            cvs=cvs,
+            evaluations=evaluations,
+            generations=generations,
+            mf_parameters=mf_parameters,
+            omc_table=omc_table,
+            status=status,
+            stop_reason=stop_reason,
+            wall_s=wall_s,
+        )
+
+        result_out.additional_properties = d
+        return result_out
+
+    @property
+    def additional_keys(self) -> list[str]:
+        return list(self.additional_properties.keys())
+
+    def __getitem__(self, key: str) -> Any:
+        return self.additional_properties[key]
+
+    def __setitem__(self, key: str, value: Any) -> None:
+        self.additional_properties[key] = value
+
+    def __delitem__(self, key: str) -> None:
+        del self.additional_properties[key]
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.additional_properties

@@ -1,0 +1,1 @@
+"""API contract tests: the committed OpenAPI document, schemathesis fuzzing, generated client."""
