@@ -22,6 +22,7 @@ demo: $(STAMP)
 
 ## test: lint + the whole test suite
 test: $(STAMP)
+	bash scripts/ensure_services.sh
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 	$(BIN)/pytest -q

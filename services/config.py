@@ -24,7 +24,19 @@ class Settings(BaseSettings):
     workers: int = Field(default_factory=lambda: max(1, os.cpu_count() or 1), ge=1, le=256)
     #: Batches per worker process and generation (stragglers vs per-call overhead).
     batches_per_worker: int = Field(default=1, ge=1, le=16)
-    lease_s: float = Field(default=300.0, gt=0)
+    #: Lease of a running batch; workers renew it every lease_s / 3 while they run.
+    lease_s: float = Field(default=60.0, gt=0)
+    #: Lease of a batch waiting in the broker queue (not yet started by a worker).
+    queue_lease_s: float = Field(default=900.0, gt=0)
+    #: Lease of a job held by one coordinator replica (renewed every pass).
+    job_lease_s: float = Field(default=30.0, gt=0)
+    broker_url: str = "redis://127.0.0.1:6379/0"
+    #: Redis visibility timeout: an unacknowledged task is redelivered after it (must exceed
+    #: the longest batch; see the Celery Redis caveats).
+    visibility_timeout_s: float = Field(default=1800.0, gt=0)
+    task_soft_time_limit_s: float = Field(default=1200.0, gt=0)
+    task_time_limit_s: float = Field(default=1500.0, gt=0)
+    celery_queue: str = "tireopt.evaluate"
     max_attempts: int = Field(default=3, ge=1)
     poll_s: float = Field(default=0.2, gt=0)
     #: Cap on population × generations × maneuvers of one job.

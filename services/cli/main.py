@@ -19,6 +19,8 @@ app.command("catalog")(sim_commands.catalog_command)
 app.command("serve")(service_commands.serve_command)
 app.command("coordinator")(service_commands.coordinator_command)
 app.command("optimize")(service_commands.optimize_command)
+app.command("worker")(service_commands.worker_command)
+app.command("workers")(service_commands.workers_command)
 app.add_typer(service_commands.keys_app, name="keys")
 app.add_typer(service_commands.db_app, name="db")
 

@@ -268,3 +268,61 @@ def db_upgrade_command(
     url = _settings(database_url).database_url
     upgrade(url, revision)
     print(f"database at revision {current_revision(url)}")
+
+
+@guarded
+def worker_command(
+    concurrency: Annotated[
+        int | None, typer.Option("--concurrency", "-c", help="Processes (default TIREOPT_WORKERS).")
+    ] = None,
+    name: Annotated[
+        str | None, typer.Option(help="Worker node name (default celery@host).")
+    ] = None,
+    loglevel: Annotated[str, typer.Option(help="Log level.")] = "info",
+) -> None:
+    """Run a Celery worker: evaluates batches from the broker and writes results to the DB."""
+    import os
+
+    from services.executors.local import WORKER_ENV
+
+    os.environ.update(WORKER_ENV)  # before numba is imported in any pool process
+    settings = get_settings()
+    n = concurrency or settings.workers
+    if n < 1:
+        fail(f"--concurrency: must be >= 1 (got {n})")
+    from worker.app import app
+
+    argv = ["worker", "-P", "prefork", "-c", str(n), "-Q", settings.celery_queue,
+            "--without-gossip", "--without-mingle", "-l", loglevel]  # fmt: skip
+    if name:
+        argv += ["-n", name]
+    app.worker_main(argv)
+
+
+@guarded
+def workers_command(
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+    timeout: Annotated[float, typer.Option(help="Seconds to wait for replies.")] = 2.0,
+) -> None:
+    """List the live Celery workers (name, processes, tasks done)."""
+    from services.executors.celery import worker_stats
+    from worker.app import app
+
+    stats = worker_stats(app, timeout)
+    rows = []
+    for wname, st in sorted(stats.items()):
+        pool = st.get("pool", {})
+        total = st.get("total", {})
+        rows.append({
+            "name": wname, "pid": st.get("pid"),
+            "processes": int(pool.get("max-concurrency") or 0),
+            "tasks": int(sum(total.values())) if isinstance(total, dict) else 0,
+        })  # fmt: skip
+    if as_json:
+        print(json.dumps(rows, indent=2))
+        return
+    if not rows:
+        print("no live workers")
+        return
+    for r in rows:
+        print(f"{r['name']}  pid {r['pid']}  processes {r['processes']}  tasks {r['tasks']}")

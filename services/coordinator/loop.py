@@ -29,7 +29,7 @@ from collections.abc import Callable
 from datetime import timedelta
 
 import numpy as np
-from sqlalchemy import func, select, update
+from sqlalchemy import func, or_, select, update
 from sqlalchemy.orm import Session
 
 from ga.base import SettingsError
@@ -42,10 +42,15 @@ from services.evaluation import BatchRequest, BatchResult, simulate_tire_omc
 from services.executors.base import Executor
 from services.objective import complete_ranges, objective_of, omc_matrix
 from services.results import build_result
+from services.results_store import (
+    QUEUE_OWNER,
+    individual_payload,
+    penalty_error,
+    store_batch_results,
+)
 from services.spec import JobSpec, objective_from_spec
 from services.states import (
     ACTIVE_JOB,
-    FINAL_INDIVIDUAL,
     GenerationStatus,
     IndividualStatus,
     JobStatus,
@@ -92,11 +97,20 @@ class Coordinator:
 
     # ------------------------------------------------------------------ life cycle
     def start(self) -> None:
-        """Take over after a previous process: its local leases died with it."""
+        """Take over after a previous process: its local leases died with it.
+
+        With an executor whose work dies with its process (the local pool) there is one
+        coordinator per database, so the job leases of a previous process are taken over at
+        once too; with a queue (Celery) other replicas may be alive, so theirs expire first.
+        """
         prefix = self.executor.lease_prefix
         if prefix is None:
             return
         with self.db.transaction() as s:
+            s.execute(
+                update(Job).where(Job.lease_owner.is_not(None), Job.lease_owner != self.id)
+                .values(lease_expires_at=utcnow() - timedelta(seconds=1))
+            )  # fmt: skip
             q = (
                 update(Individual)
                 .where(
@@ -124,20 +138,24 @@ class Coordinator:
                 busy = False
             if not busy:
                 self.executor.wait(self.settings.poll_s)
+        self.release()
 
     def run_until_finished(self, job_id: str, timeout_s: float | None = None) -> str:
         """Run passes until ``job_id`` is terminal; return its status."""
         self.start()
         t0 = time.monotonic()
-        while True:
-            self.run_once()
-            with self.db.transaction() as s:
-                status = s.get(Job, job_id).status
-            if status not in ACTIVE_JOB:
-                return status
-            if timeout_s is not None and time.monotonic() - t0 > timeout_s:
-                raise TimeoutError(f"job {job_id} still {status} after {timeout_s:g} s")
-            self.executor.wait(self.settings.poll_s)
+        try:
+            while True:
+                self.run_once()
+                with self.db.transaction() as s:
+                    status = s.get(Job, job_id).status
+                if status not in ACTIVE_JOB:
+                    return status
+                if timeout_s is not None and time.monotonic() - t0 > timeout_s:
+                    raise TimeoutError(f"job {job_id} still {status} after {timeout_s:g} s")
+                self.executor.wait(self.settings.poll_s)
+        finally:
+            self.release()
 
     # ------------------------------------------------------------------ one pass
     def run_once(self) -> bool:
@@ -151,11 +169,34 @@ class Coordinator:
         return busy
 
     def _active_jobs(self) -> list[str]:
+        """Active jobs this coordinator holds (claims free or expired job leases, renews its own).
+
+        The job lease is a compare-and-set on the job row, so several coordinator replicas
+        share the jobs of one database without stepping the same job twice.
+        """
+        now = utcnow()
+        cond = [
+            Job.status.in_(list(ACTIVE_JOB)),
+            or_(Job.lease_owner.is_(None), Job.lease_owner == self.id, Job.lease_expires_at < now),
+        ]
+        if self.job_ids is not None:
+            cond.append(Job.id.in_(self.job_ids))
         with self.db.transaction() as s:
-            q = select(Job.id).where(Job.status.in_(list(ACTIVE_JOB))).order_by(Job.created_at)
-            if self.job_ids is not None:
-                q = q.where(Job.id.in_(self.job_ids))
-            return list(s.scalars(q))
+            held = s.execute(
+                update(Job).where(*cond)
+                .values(lease_owner=self.id,
+                        lease_expires_at=now + timedelta(seconds=self.settings.job_lease_s))
+                .returning(Job.id, Job.created_at)
+            ).all()  # fmt: skip
+        return [jid for jid, _ in sorted(held, key=lambda r: _aware(r[1]))]
+
+    def release(self) -> None:
+        """Give up this coordinator's job leases (graceful stop)."""
+        with self.db.transaction() as s:
+            s.execute(
+                update(Job).where(Job.lease_owner == self.id)
+                .values(lease_owner=None, lease_expires_at=None)
+            )  # fmt: skip
 
     def _step(self, job_id: str) -> bool:
         with self.db.transaction() as s:
@@ -268,16 +309,21 @@ class Coordinator:
         """Expired leases → PENDING, or ABANDONED once the attempts are used up."""
         now = utcnow()
         with self.db.transaction() as s:
+            expired = s.scalar(select(func.count()).select_from(Individual).where(
+                Individual.job_id == job_id, Individual.status == IndividualStatus.LEASED,
+                Individual.lease_expires_at < now,
+            ))  # fmt: skip
+            if not expired:
+                return False
+        with self.db.transaction() as s:
+            objective = s.get(Job, job_id, with_for_update=True).objective  # job row first
             rows = list(s.scalars(
                 select(Individual).where(
                     Individual.job_id == job_id, Individual.status == IndividualStatus.LEASED,
                     Individual.lease_expires_at < now,
-                )
+                ).with_for_update(skip_locked=True)
             ))  # fmt: skip
-            if not rows:
-                return False
-            objective = s.get(Job, job_id).objective
-            known = objective is not None and objective.get("ranges") is not None
+            pen = penalty_error(objective)
             events = []
             for ind in rows:
                 ind.lease_owner = None
@@ -286,10 +332,9 @@ class Coordinator:
                     ind.status = IndividualStatus.ABANDONED
                     ind.reason = f"abandoned after {ind.attempt} attempts"
                     ind.finished_at = now
-                    if known:  # else its fitness is announced when generation 0 closes
-                        k = len(objective["names"])
-                        ind.error = float(objective_of(objective).error(np.full((1, k), np.nan))[0])
-                        events.append(("individual", _individual_payload(ind)))
+                    ind.error = pen
+                    if pen is not None:  # else announced when generation 0 closes
+                        events.append(("individual", individual_payload(ind)))
                 else:
                     ind.status = IndividualStatus.PENDING
             append_events(s, job_id, events)
@@ -329,7 +374,7 @@ class Coordinator:
             for r, e in zip(rows, err, strict=True):
                 if r.error is None:  # generation 0 (ranges were unknown) or abandoned
                     r.error = float(e)
-                    events.append(("individual", _individual_payload(r)))
+                    events.append(("individual", individual_payload(r)))
             opt = optimizer_from_json(gen.optimizer_state)
             # the wall-clock criterion (max_wall_s) counts the job's time, evaluations included
             opt._elapsed = (utcnow() - _aware(job.started_at or job.created_at)).total_seconds()
@@ -388,14 +433,16 @@ class Coordinator:
     def _dispatch(self, job_id: str) -> bool:
         """Lease the PENDING individuals of the current generation in batches and submit."""
         now = utcnow()
+        ex = self.executor
         with self.db.transaction() as s:
-            job = s.get(Job, job_id)
+            job = s.get(Job, job_id, with_for_update=True)
             if job.status != JobStatus.RUNNING:
                 return False
             pending = list(s.scalars(
                 select(Individual).where(
                     Individual.job_id == job_id, Individual.status == IndividualStatus.PENDING
                 ).order_by(Individual.generation, Individual.index)
+                .with_for_update(skip_locked=True)
             ))  # fmt: skip
             if not pending:
                 return False
@@ -408,13 +455,18 @@ class Coordinator:
                 1,
                 math.ceil(gen_size / (self.executor.slots * self.settings.batches_per_worker)),
             )
-            expires = now + timedelta(seconds=self.settings.lease_s)
+            if ex.attempts_at_dispatch:  # the batch starts now (local pool)
+                owner, expires = ex.owner, now + timedelta(seconds=self.settings.lease_s)
+            else:  # queued: the worker claims the rows and counts the attempt when it starts
+                owner = QUEUE_OWNER
+                expires = now + timedelta(seconds=self.settings.queue_lease_s)
             for ind in pending:
                 ind.status = IndividualStatus.LEASED
-                ind.lease_owner = self.executor.owner
+                ind.lease_owner = owner
                 ind.lease_expires_at = expires
-                ind.attempt += 1
-                ind.started_at = now
+                if ex.attempts_at_dispatch:
+                    ind.attempt += 1
+                    ind.started_at = now
             batches = [pending[i : i + per_batch] for i in range(0, len(pending), per_batch)]
             requests = [
                 BatchRequest(
@@ -434,45 +486,12 @@ class Coordinator:
     def store_results(self, res: BatchResult) -> int:
         """Write a batch's results first-writer-wins; return how many rows it wrote."""
         if res.error is not None:
-            log.warning("batch of job %s gen %d failed: %s", res.job_id, res.generation, res.error)
+            log.warning(
+                "batch failed: %s", res.error,
+                extra={"job_id": res.job_id, "generation": res.generation},
+            )  # fmt: skip
             return 0
-        now = utcnow()
-        with self.db.transaction() as s:
-            job = s.get(Job, res.job_id, with_for_update=True)
-            if job is None or job.status not in ACTIVE_JOB or job.status == JobStatus.CANCELLING:
-                return 0
-            objective = job.objective
-            known = objective is not None and objective.get("ranges") is not None
-            errors = None
-            if known:
-                k = len(objective["names"])
-                errors = objective_of(objective).error(omc_matrix(res.omc, k))
-            rows = {
-                r.id: r for r in s.scalars(select(Individual).where(Individual.id.in_(res.ids)))
-            }
-            events = []
-            written = 0
-            per = res.eval_s / max(1, len(res.ids))
-            for j, iid in enumerate(res.ids):
-                r = rows.get(iid)
-                if r is None or r.status in FINAL_INDIVIDUAL:
-                    continue  # first writer won
-                r.omc = res.omc[j]
-                r.status = res.statuses[j]
-                r.reason = res.reasons[j]
-                r.error = None if errors is None else float(errors[j])
-                r.lease_owner = None
-                r.lease_expires_at = None
-                r.finished_at = now
-                r.eval_s = per
-                written += 1
-                if errors is not None:
-                    events.append(("individual", _individual_payload(r)))
-            job.evaluations += written
-            append_events(s, res.job_id, events)
-            if written and not events:
-                job.version += 1
-        return written
+        return store_batch_results(self.db, res)
 
 
 class _JobFailedError(Exception):
@@ -483,13 +502,6 @@ def _aware(t):
     from datetime import UTC
 
     return t if t.tzinfo is not None else t.replace(tzinfo=UTC)
-
-
-def _individual_payload(r: Individual) -> dict:
-    return {
-        "generation": r.generation, "index": r.index, "id": r.id, "status": r.status,
-        "error": r.error, "reason": r.reason,
-    }  # fmt: skip
 
 
 __all__ = ["Coordinator"]

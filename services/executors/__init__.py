@@ -8,7 +8,12 @@ __all__ = ["Executor", "LocalExecutor", "make_executor"]
 
 
 def make_executor(kind: str, workers: int) -> Executor:
-    """The executor ``kind`` (``local``; ``celery`` once issue 6 lands) with ``workers`` slots."""
+    """The executor ``kind``: ``local`` (a pool of ``workers`` processes) or ``celery``
+    (the live Celery workers; ``workers`` is the batch-size fallback when none answers)."""
     if kind == "local":
         return LocalExecutor(workers)
-    raise ValueError(f"TIREOPT_EXECUTOR: unknown or unavailable executor '{kind}' (known: local)")
+    if kind == "celery":
+        from services.executors.celery import CeleryExecutor
+
+        return CeleryExecutor(workers)
+    raise ValueError(f"TIREOPT_EXECUTOR: unknown executor '{kind}' (known: local, celery)")

@@ -30,6 +30,10 @@ class Executor(ABC):
     lease_prefix: str | None = None
     #: True if the batch needs ``genomes`` and ``context`` in the request (no DB access).
     needs_payload: bool = True
+    #: True if a batch starts when submitted (the coordinator counts the attempt and leases the
+    #: rows to :attr:`owner`); False for queues, where the worker claims the rows when it starts
+    #: (:func:`services.results_store.claim_rows`).
+    attempts_at_dispatch: bool = True
 
     @property
     @abstractmethod

@@ -1,0 +1,89 @@
+"""``evaluate_batch(job_id, generation, individual_ids)``: the one Celery task.
+
+It re-reads everything from the database (the message carries ids only), claims the rows
+(:func:`services.results_store.claim_rows`: skips rows another live worker holds or that are
+final, counts the attempt, abandons rows past the cap), renews the lease from a heartbeat thread
+while ``sim.evaluate`` runs once for the whole batch, and stores all results in one transaction,
+first-writer-wins.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import socket
+import threading
+import time
+
+from services.config import get_settings
+from services.db.engine import Database
+from services.db.models import Job
+from services.evaluation import BatchRequest, evaluate_batch
+from services.results_store import claim_rows, renew_lease, store_batch_results
+from worker.app import app
+
+log = logging.getLogger("tireopt.worker")
+
+_DB: tuple[int, Database] | None = None
+
+
+def database() -> Database:
+    """This process's database handle (a forked pool child makes its own)."""
+    global _DB
+    if _DB is None or _DB[0] != os.getpid():
+        _DB = (os.getpid(), Database(get_settings().database_url))
+    return _DB[1]
+
+
+def worker_id() -> str:
+    return f"celery-{socket.gethostname()}-{os.getpid()}"
+
+
+class _Heartbeat(threading.Thread):
+    """Renews the batch's lease every ``lease_s / 3`` until stopped."""
+
+    def __init__(self, db: Database, ids: list[int], owner: str, lease_s: float) -> None:
+        super().__init__(daemon=True, name="lease-heartbeat")
+        self.db, self.ids, self.owner, self.lease_s = db, ids, owner, lease_s
+        self.halt = threading.Event()
+
+    def run(self) -> None:
+        while not self.halt.wait(self.lease_s / 3):
+            try:
+                renew_lease(self.db, self.ids, self.owner, self.lease_s)
+            except Exception:  # the lease may lapse; the result is still accepted if first
+                log.exception("lease renewal failed")
+
+
+@app.task(name="tireopt.evaluate_batch", acks_late=True, reject_on_worker_lost=True)
+def evaluate_batch_task(job_id: str, generation: int, individual_ids: list[int]) -> int:
+    """Evaluate a batch; return how many results were stored (0 for a duplicate delivery)."""
+    settings = get_settings()
+    db = database()
+    owner = worker_id()
+    rows = claim_rows(db, job_id, individual_ids, owner, settings.lease_s, settings.max_attempts)
+    if not rows:
+        return 0
+    with db.transaction() as s:
+        context = s.get(Job, job_id).context
+    request = BatchRequest(
+        job_id, generation, [r.id for r in rows], [list(r.genome) for r in rows], context
+    )
+    beat = _Heartbeat(db, request.ids, owner, settings.lease_s)
+    beat.start()
+    try:
+        delay = float(os.environ.get("TIREOPT_TEST_BATCH_DELAY_S", "0") or 0)
+        if delay > 0:  # fault-injection tests: a batch that takes long enough to be killed
+            time.sleep(delay)
+        result = evaluate_batch(request)
+    finally:
+        beat.halt.set()
+        beat.join(timeout=5)
+    if result.error is not None:  # leave the rows leased: they are retried on expiry
+        log.warning("batch failed: %s", result.error,
+                    extra={"job_id": job_id, "generation": generation})  # fmt: skip
+        return 0
+    written = store_batch_results(db, result)
+    log.info("stored %d of %d results", written, len(rows),
+             extra={"job_id": job_id, "generation": generation})  # fmt: skip
+    return written
