@@ -20,7 +20,7 @@ from fastapi.routing import APIRoute
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from api.limits import BodySizeLimit
-from api.routes import catalog, health, jobs, simulations, tires
+from api.routes import catalog, health, jobs, metrics, simulations, tires
 from services.config import Settings, get_settings
 from services.db.engine import Database
 from services.spec import SpecError
@@ -92,6 +92,7 @@ def create_app(settings: Settings | None = None, *, run_coordinator: bool | None
                 # "Create job" rather than FastAPI's "Create Job Route" (docs, generated client).
                 route.summary = _operation_id(route).replace("_", " ").capitalize()
         app.include_router(module.router)
+    app.include_router(metrics.router)  # GET /metrics (Prometheus, not in the schema)
 
     @app.exception_handler(SpecError)
     async def _spec_error(_request: Request, exc: SpecError):

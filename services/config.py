@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import os
 from functools import lru_cache
-from typing import Literal
+from typing import Annotated, Literal
 
-from pydantic import Field
+from pydantic import BeforeValidator, Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 
@@ -46,6 +46,13 @@ class Settings(BaseSettings):
     #: Maximum tires in one synchronous ``POST /v1/simulations``.
     max_simulation_tires: int = Field(default=4, ge=1)
     run_coordinator: bool = True  #: ``serve`` runs the embedded coordinator
+    #: Log lines: ``text`` (human) or ``json`` (one object per line, ``services.logging_config``).
+    log_format: Literal["text", "json"] = "text"
+    #: Root log level of ``serve``, ``coordinator`` and ``worker`` (case-insensitive).
+    log_level: Annotated[
+        Literal["DEBUG", "INFO", "WARNING", "ERROR", "CRITICAL"],
+        BeforeValidator(lambda v: v.upper() if isinstance(v, str) else v),
+    ] = "INFO"
 
 
 @lru_cache

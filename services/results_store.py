@@ -125,10 +125,9 @@ def claim_rows(
         take, events = [], []
         pen = penalty_error(job.objective)
         for r in rows:
-            r.attempt += 1
-            if r.attempt > max_attempts:
+            if r.attempt >= max_attempts:  # used up: abandon without counting another one
                 r.status = IndividualStatus.ABANDONED
-                r.reason = f"abandoned after {r.attempt - 1} attempts"
+                r.reason = f"abandoned after {r.attempt} attempts"
                 r.lease_owner = None
                 r.lease_expires_at = None
                 r.finished_at = now
@@ -136,6 +135,7 @@ def claim_rows(
                 if pen is not None:
                     events.append(("individual", individual_payload(r)))
                 continue
+            r.attempt += 1
             r.lease_owner = owner
             r.lease_expires_at = now + timedelta(seconds=lease_s)
             r.started_at = now

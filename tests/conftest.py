@@ -6,6 +6,8 @@ import pytest
 
 from tests.paths import ALL_TIRS, MFEVAL_REFERENCE
 
+pytest_plugins = ["tests.infra.fixtures"]
+
 
 def pytest_sessionstart(session: pytest.Session) -> None:
     missing = [p for p in (*ALL_TIRS, MFEVAL_REFERENCE) if not p.exists()]

@@ -19,6 +19,7 @@ Settings come from :class:`services.config.Settings` (``TIREOPT_BROKER_URL`` …
 from __future__ import annotations
 
 from celery import Celery
+from celery.signals import worker_process_init
 
 from services.config import get_settings
 
@@ -50,6 +51,25 @@ def make_app() -> Celery:
         worker_hijack_root_logger=False,
     )
     return app
+
+
+#: Redis pub/sub channel on which workers announce stored batches (wakes the coordinator).
+DONE_CHANNEL = "tireopt:batch-done"
+
+
+@worker_process_init.connect
+def _one_thread_per_process(**_kwargs) -> None:
+    """Each pool process computes on one core: numba may already have been imported by the
+    parent (the CLI imports ``sim``) with its default thread count, so the environment variable
+    alone is too late; ``set_num_threads`` in the forked child is not."""
+    import os
+
+    from services.executors.local import WORKER_ENV
+
+    os.environ.update(WORKER_ENV)
+    import numba
+
+    numba.set_num_threads(1)
 
 
 app = make_app()

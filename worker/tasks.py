@@ -20,7 +20,7 @@ from services.db.engine import Database
 from services.db.models import Job
 from services.evaluation import BatchRequest, evaluate_batch
 from services.results_store import claim_rows, renew_lease, store_batch_results
-from worker.app import app
+from worker.app import DONE_CHANNEL, app
 
 log = logging.getLogger("tireopt.worker")
 
@@ -37,6 +37,23 @@ def database() -> Database:
 
 def worker_id() -> str:
     return f"celery-{socket.gethostname()}-{os.getpid()}"
+
+
+_REDIS: tuple[int, object] | None = None
+
+
+def notify_done(job_id: str) -> None:
+    """Tell coordinators a batch was stored (best effort: they also poll)."""
+    global _REDIS
+    try:
+        if _REDIS is None or _REDIS[0] != os.getpid():
+            import redis
+
+            _REDIS = (os.getpid(), redis.Redis.from_url(
+                get_settings().broker_url, socket_timeout=1, socket_connect_timeout=1))  # fmt: skip
+        _REDIS[1].publish(DONE_CHANNEL, job_id)
+    except Exception:  # the broker is down: the coordinator's poll finds the rows anyway
+        log.debug("notify failed", exc_info=True)
 
 
 class _Heartbeat(threading.Thread):
@@ -84,6 +101,7 @@ def evaluate_batch_task(job_id: str, generation: int, individual_ids: list[int])
                     extra={"job_id": job_id, "generation": generation})  # fmt: skip
         return 0
     written = store_batch_results(db, result)
+    notify_done(job_id)
     log.info("stored %d of %d results", written, len(rows),
              extra={"job_id": job_id, "generation": generation})  # fmt: skip
     return written

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import logging
 import time
 from pathlib import Path
 from typing import Annotated
@@ -12,6 +11,7 @@ import typer
 
 from services.cli.errors import fail, guarded
 from services.config import Settings, get_settings
+from services.logging_config import configure_logging, install_celery_hook
 
 keys_app = typer.Typer(help="API keys.", no_args_is_help=True)
 db_app = typer.Typer(help="Database schema.", no_args_is_help=True)
@@ -50,9 +50,10 @@ def serve_command(
     from api.main import create_app
 
     settings = _settings(database_url, workers)
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(message)s")
+    configure_logging(settings.log_level, settings.log_format == "json")
     app = create_app(settings, run_coordinator=not no_coordinator)
-    uvicorn.run(app, host=host, port=port, log_level="info")
+    # log_config=None: uvicorn's loggers propagate to the root handler configured above
+    uvicorn.run(app, host=host, port=port, log_config=None, log_level=settings.log_level.lower())
 
 
 @guarded
@@ -67,7 +68,7 @@ def coordinator_command(
     from services.executors import make_executor
 
     settings = _settings(database_url, workers)
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(message)s")
+    configure_logging(settings.log_level, settings.log_format == "json")
     ensure_schema(settings.database_url)
     executor = make_executor(settings.executor, settings.workers)
     try:
@@ -276,9 +277,11 @@ def worker_command(
         int | None, typer.Option("--concurrency", "-c", help="Processes (default TIREOPT_WORKERS).")
     ] = None,
     name: Annotated[
-        str | None, typer.Option(help="Worker node name (default celery@host).")
+        str | None, typer.Option("--name", "-n", help="Worker node name (default celery@host).")
     ] = None,
-    loglevel: Annotated[str, typer.Option(help="Log level.")] = "info",
+    loglevel: Annotated[
+        str | None, typer.Option(help="Log level (default $TIREOPT_LOG_LEVEL).")
+    ] = None,
 ) -> None:
     """Run a Celery worker: evaluates batches from the broker and writes results to the DB."""
     import os
@@ -291,7 +294,11 @@ def worker_command(
     if n < 1:
         fail(f"--concurrency: must be >= 1 (got {n})")
     from worker.app import app
+    from worker.tasks import worker_id
 
+    loglevel = loglevel or settings.log_level
+    # Celery installs no handler of its own once a setup_logging receiver is connected
+    install_celery_hook(loglevel, settings.log_format == "json", worker=worker_id)
     argv = ["worker", "-P", "prefork", "-c", str(n), "-Q", settings.celery_queue,
             "--without-gossip", "--without-mingle", "-l", loglevel]  # fmt: skip
     if name:

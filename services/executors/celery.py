@@ -8,7 +8,9 @@ rows when it starts and stores the results itself, so :meth:`completed` has noth
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
+import threading
 import time
 
 from services.evaluation import BatchRequest, BatchResult
@@ -22,7 +24,13 @@ def task_id(request: BatchRequest) -> str:
 
 
 class CeleryExecutor(Executor):
-    """Publishes batches to the broker; ``slots`` = live worker processes (inspected)."""
+    """Publishes batches to the broker; ``slots`` = live worker processes.
+
+    The worker count is refreshed by a background thread (Celery's remote-control inspection
+    waits its whole timeout), and :meth:`wait` wakes as soon as a worker announces a stored
+    batch on :data:`worker.app.DONE_CHANNEL` (Redis pub/sub), so the coordinator does not lose
+    a poll interval per generation; without the broker it falls back to sleeping.
+    """
 
     lease_prefix = None
     needs_payload = False
@@ -35,15 +43,25 @@ class CeleryExecutor(Executor):
         self.app = app
         self._fallback = max(1, fallback_slots)
         self._every = inspect_every_s
-        self._slots: tuple[float, int] | None = None
+        self._slots = self._fallback
+        self._closed = threading.Event()
+        self._inspected = threading.Event()
+        self._thread = threading.Thread(target=self._inspect_loop, daemon=True,
+                                        name="celery-inspect")  # fmt: skip
+        self._thread.start()
+        self._inspected.wait(3.0)  # the first answer, if the workers reply quickly
+        self._pubsub = None
+
+    def _inspect_loop(self) -> None:
+        while not self._closed.is_set():
+            n = live_worker_processes(self.app)
+            self._slots = n or self._fallback
+            self._inspected.set()
+            self._closed.wait(self._every)
 
     @property
     def slots(self) -> int:
-        now = time.monotonic()
-        if self._slots is None or now - self._slots[0] > self._every:
-            n = live_worker_processes(self.app)
-            self._slots = (now, n or self._fallback)
-        return self._slots[1]
+        return self._slots
 
     def submit(self, request: BatchRequest) -> None:
         self.app.send_task(
@@ -58,8 +76,33 @@ class CeleryExecutor(Executor):
     def in_flight(self) -> int:
         return 0
 
+    def wait(self, timeout: float) -> None:
+        """Until a worker announces a stored batch, or ``timeout`` seconds."""
+        from worker.app import DONE_CHANNEL
+
+        try:
+            if self._pubsub is None:
+                import redis
+
+                from services.config import get_settings
+
+                client = redis.Redis.from_url(get_settings().broker_url, socket_timeout=2,
+                                              socket_connect_timeout=1)  # fmt: skip
+                self._pubsub = client.pubsub(ignore_subscribe_messages=True)
+                self._pubsub.subscribe(DONE_CHANNEL)
+            t_end = time.monotonic() + timeout
+            msg = self._pubsub.get_message(timeout=timeout)
+            while msg is not None and time.monotonic() < t_end:  # drain the burst
+                msg = self._pubsub.get_message(timeout=0.0)
+        except Exception:
+            self._pubsub = None
+            time.sleep(timeout)
+
     def close(self) -> None:
-        pass
+        self._closed.set()
+        if self._pubsub is not None:
+            with contextlib.suppress(Exception):
+                self._pubsub.close()
 
 
 def worker_stats(app, timeout: float = 1.0) -> dict[str, dict]:

@@ -54,7 +54,7 @@ class RedisServer:
         The ``redis-server`` executable.
     directory:
         Working directory (``--dir``) and log file location; a fresh temporary directory,
-        removed by :meth:`stop`, if not given.
+        removed by :meth:`close`, if not given.
     """
 
     def __init__(self, binary: Path = REDIS_SERVER, directory: Path | None = None) -> None:
@@ -65,7 +65,9 @@ class RedisServer:
             )
         self.binary = binary
         self._own_dir = directory is None
-        self.directory = Path(tempfile.mkdtemp(prefix="tireopt-redis-")) if directory is None else directory
+        self.directory = (
+            Path(tempfile.mkdtemp(prefix="tireopt-redis-")) if directory is None else directory
+        )
         self.directory.mkdir(parents=True, exist_ok=True)
         self.log_path = self.directory / "redis.log"
         self.port: int | None = None
@@ -138,14 +140,16 @@ class RedisServer:
             time.sleep(0.05)
 
     def ping(self, timeout_s: float = 1.0) -> bool:
-        """The server answers ``PING`` within ``timeout_s``."""
+        """The server answers ``PING`` within ``timeout_s`` (one try: no client retries)."""
         import redis
+        from redis.backoff import NoBackoff
+        from redis.retry import Retry
 
         if self.port is None:
             return False
         client = redis.Redis(
             host="127.0.0.1", port=self.port, socket_timeout=timeout_s,
-            socket_connect_timeout=timeout_s, retry_on_timeout=False,
+            socket_connect_timeout=timeout_s, retry=Retry(NoBackoff(), 0),
         )  # fmt: skip
         try:
             return bool(client.ping())
@@ -160,10 +164,8 @@ class RedisServer:
             if self.proc.poll() is None:
                 with contextlib.suppress(ProcessLookupError):
                     self.proc.send_signal(signal.SIGTERM)
-                try:
+                with contextlib.suppress(subprocess.TimeoutExpired):  # then SIGKILL
                     self.proc.wait(timeout=timeout_s)
-                except subprocess.TimeoutExpired:
-                    pass
             self._reap()
 
     def kill(self) -> None:

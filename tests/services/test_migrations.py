@@ -1,7 +1,7 @@
 """Alembic migrations: the migrated schema equals ``Base.metadata`` and round-trips.
 
-Parametrised over database back-ends (``BACKENDS``); only SQLite for now, PostgreSQL is
-added later by extending :func:`_make_url`.
+Parametrised over database back-ends (``BACKENDS``): a SQLite file, and a fresh database on
+the real PostgreSQL test server (``postgres_url`` of ``tests/infra/fixtures.py``).
 """
 
 from __future__ import annotations
@@ -28,21 +28,23 @@ from services.db.migrate import (
 )
 from services.db.models import Base
 
-BACKENDS = ["sqlite"]
+BACKENDS = ["sqlite", "postgresql"]
 HEAD = "0001"
 APP_TABLES = set(Base.metadata.tables)
 
 
-def _make_url(backend: str, tmp_path: Path) -> str:
+def _make_url(backend: str, request: pytest.FixtureRequest, tmp_path: Path) -> str:
     if backend == "sqlite":
         return f"sqlite:///{tmp_path / 'migrations.db'}"
+    if backend == "postgresql":
+        return request.getfixturevalue("postgres_url")
     raise ValueError(f"unknown backend {backend!r}")
 
 
 @pytest.fixture(params=BACKENDS)
 def db_url(request: pytest.FixtureRequest, tmp_path: Path) -> str:
     """A fresh, empty database of each back-end."""
-    return _make_url(request.param, tmp_path)
+    return _make_url(request.param, request, tmp_path)
 
 
 @pytest.fixture
@@ -105,9 +107,8 @@ def test_current_revision(db_url: str) -> None:
     assert current_revision(db_url) == HEAD
 
 
+@pytest.mark.parametrize("db_url", ["sqlite"], indirect=True)
 def test_sqlite_is_wal_after_upgrade(db_url: str, engine: Engine) -> None:
-    if not db_url.startswith("sqlite"):
-        pytest.skip("SQLite only")
     upgrade(db_url)
     with engine.connect() as conn:
         assert conn.exec_driver_sql("PRAGMA journal_mode").scalar() == "wal"

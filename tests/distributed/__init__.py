@@ -1,0 +1,1 @@
+"""Distributed execution against real Redis, PostgreSQL and worker/coordinator processes."""
