@@ -67,6 +67,7 @@ This machine: 2 vCPUs (AMD EPYC, KVM), Debian, Python 3.11; ramp + step, populat
     after the fixes (same command, later the same day):
     local (SQLite)                36 / 56  1.53 (1.52-1.54)  1.55 (1.54-1.56)  2.0 / 3.3   0.7 / 1.5
     celery (PostgreSQL, Redis)    36 / 62  1.72 (1.33-1.77)  1.78 (1.36-1.80)  3.8 / 6.5   1.9 / 3.9
+    local again (--repeat 2)      35 / 63  1.79 (1.73-1.84)  1.80 (1.74-1.86)  2.1 / 3.1   0.8 / 1.4
 
 Findings:
 
