@@ -2,22 +2,13 @@
 
 from __future__ import annotations
 
-from datetime import UTC, datetime
-from typing import Annotated, Any
+from datetime import datetime
+from typing import Any
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field
 
 from services.spec import ManeuverRef, TireRef
 from services.states import JobStatus
-
-
-def _as_utc(value: datetime) -> datetime:
-    """Naive datetimes are UTC (SQLite drops the offset of ``DateTime(timezone=True)``)."""
-    return value.replace(tzinfo=UTC) if value.tzinfo is None else value.astimezone(UTC)
-
-
-#: A UTC timestamp, serialised as RFC 3339 with its offset (OpenAPI ``date-time``).
-UTCDateTime = Annotated[datetime, AfterValidator(_as_utc)]
 
 
 class ErrorMessage(BaseModel):
@@ -42,9 +33,9 @@ class JobSummary(BaseModel):
     evaluations: int
     generations: int = Field(description="Generations told so far")
     best_error: float | None = Field(description="Best Err so far [%]")
-    created_at: UTCDateTime
-    started_at: UTCDateTime | None
-    finished_at: UTCDateTime | None
+    created_at: datetime
+    started_at: datetime | None
+    finished_at: datetime | None
 
 
 class JobOut(JobSummary):
@@ -61,8 +52,8 @@ class GenerationOut(BaseModel):
     best_error: float | None
     median_error: float | None
     mutation_rate: float | None
-    created_at: UTCDateTime
-    evaluated_at: UTCDateTime | None
+    created_at: datetime
+    evaluated_at: datetime | None
 
 
 class IndividualOut(BaseModel):
@@ -82,7 +73,7 @@ class EventOut(BaseModel):
     seq: int
     kind: str
     payload: dict[str, Any]
-    created_at: UTCDateTime
+    created_at: datetime
 
 
 class OMCRow(BaseModel):
@@ -118,7 +109,7 @@ class TireSummary(BaseModel):
     id: str
     name: str
     mf_version: str
-    created_at: UTCDateTime
+    created_at: datetime
 
 
 class TireOut(TireSummary):

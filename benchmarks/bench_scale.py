@@ -107,7 +107,7 @@ import threading
 import time
 from collections import defaultdict
 from dataclasses import asdict, dataclass, field
-from datetime import UTC, datetime
+from datetime import datetime
 from pathlib import Path
 from typing import Any
 
@@ -351,10 +351,6 @@ class Run:
         }  # fmt: skip
 
 
-def _aware(t: datetime) -> datetime:
-    return t if t.tzinfo is not None else t.replace(tzinfo=UTC)
-
-
 def run_job(url: str, executor, settings, spec: dict, label: str, procs: int, rnd: int = 1) -> Run:
     """Create the job, drive it with a coordinator thread until it ends, measure its rows."""
     from sqlalchemy import select
@@ -408,11 +404,11 @@ def run_job(url: str, executor, settings, spec: dict, label: str, procs: int, rn
     by_gen: dict[int, dict[datetime, list[float]]] = defaultdict(lambda: defaultdict(list))
     for gen, eval_s, finished in inds:
         if eval_s is not None and finished is not None:
-            by_gen[gen][_aware(finished)].append(float(eval_s))
+            by_gen[gen][finished].append(float(eval_s))
     run = Run(label, procs, rnd, cpu_busy=cpu)
     for prev, g in itertools.pairwise(gens):  # generation 0 is the warm-up
-        wall = (_aware(g.evaluated_at) - _aware(prev.evaluated_at)).total_seconds()
-        created = _aware(g.created_at)
+        wall = (g.evaluated_at - prev.evaluated_at).total_seconds()
+        created = g.created_at
         batches = [
             (len(v), sum(v), (fin - created).total_seconds())
             for fin, v in sorted(by_gen[g.number].items())

@@ -75,10 +75,10 @@ def build_result(
 
 
 def result_tir_text(context: dict, result: dict) -> str:
-    """A ``.tir`` file: the base tire's text with the best tire's MF parameters written in."""
+    """A ``.tir`` file: the base tire's text with the best tire's changed MF parameters
+    (``result["mf_parameters"]``, computed once when the result was built) written in."""
     from sim.tire.tir_io import format_tir, parse_tir
 
     base = parse_tir(context["base_tire"]["tir"])
-    params = best_tire_parameters(context, [result["cvs"][n] for n in context["cv_names"]])
-    changed = {k: v for k, v in params.items() if k in base.params and base.params[k] != v}
+    changed = {k: v for k, v in result["mf_parameters"].items() if k in base.params}
     return format_tir(base, changed)

@@ -21,10 +21,10 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from ga.base import DesignSpace, SettingsError
-from ga.factory import STRATEGIES, make_optimizer
+from ga.factory import make_optimizer
 from sim.maneuvers.catalogue import DEFAULT_MANEUVERS, maneuver_settings
 from sim.omc import get_omc, omc_names
-from sim.tire.cv_catalogue import default_bounds, get_cv
+from sim.tire.cv_catalogue import get_cv
 from sim.tire.tir_io import TirError, parse_tir
 from sim.vehicle.parameters import DEFAULT_VEHICLE, VehicleParameters
 
@@ -215,18 +215,16 @@ class JobSpec(_Strict):
         """Build the optimizer once: bad settings raise naming the setting.
 
         The cost cap is checked on the raw settings first, so that a huge population is
-        refused before anything is allocated for it.
+        refused before anything is allocated for it (absent settings count as the largest
+        defaults: population 120, 100 generations).
         """
         self._check_cost(self.optimizer.settings)
         try:
-            opt = make_optimizer(
+            make_optimizer(
                 self.optimizer.strategy, self.design_space(), None, self.optimizer.settings, 0
             )
         except SettingsError as exc:
             raise ValueError(f"optimizer.settings: {exc}") from None
-        self._check_cost({"max_generations": opt.settings.max_generations,
-                          "pop0": getattr(opt.settings, "pop0", None),
-                          "popsize": getattr(opt.settings, "popsize", None)})  # fmt: skip
 
     def _check_cost(self, settings: dict) -> None:
         from services.config import get_settings
@@ -244,9 +242,6 @@ class JobSpec(_Strict):
                 f"optimizer.settings: population × generations × maneuvers = {cost} exceeds "
                 f"the server's cap of {cap}"
             )
-
-
-_STRATEGIES_CHECK = STRATEGIES  # the Literal above must list the same strategies
 
 
 def vehicle_parameters(data: dict | str | None) -> VehicleParameters:
@@ -355,11 +350,3 @@ def objective_from_spec(
         "given_ranges": [None] * len(names),
         "names": names,
     }
-
-
-def default_design_variables(names: list[str]) -> list[dict]:
-    """``[{cv, lb, ub}]`` with the catalogue's default bounds (helper for examples/UI)."""
-    lb, ub = default_bounds(names)
-    return [
-        {"cv": n, "lb": float(a), "ub": float(b)} for n, a, b in zip(names, lb, ub, strict=True)
-    ]

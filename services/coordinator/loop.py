@@ -188,7 +188,7 @@ class Coordinator:
                         lease_expires_at=now + timedelta(seconds=self.settings.job_lease_s))
                 .returning(Job.id, Job.created_at)
             ).all()  # fmt: skip
-        return [jid for jid, _ in sorted(held, key=lambda r: _aware(r[1]))]
+        return [jid for jid, _ in sorted(held, key=lambda r: r[1])]
 
     def release(self) -> None:
         """Give up this coordinator's job leases (graceful stop)."""
@@ -377,7 +377,7 @@ class Coordinator:
                     events.append(("individual", individual_payload(r)))
             opt = optimizer_from_json(gen.optimizer_state)
             # the wall-clock criterion (max_wall_s) counts the job's time, evaluations included
-            opt._elapsed = (utcnow() - _aware(job.started_at or job.created_at)).total_seconds()
+            opt._elapsed = (utcnow() - (job.started_at or job.created_at)).total_seconds()
             opt.tell(fitness=err, omc=omc)
             rec = opt.history[-1] if getattr(opt, "history", None) else None
             gen.status = GenerationStatus.EVALUATED
@@ -417,7 +417,7 @@ class Coordinator:
             )
         )  # fmt: skip
         start = job.started_at or job.created_at
-        wall = (utcnow() - _aware(start)).total_seconds()
+        wall = (utcnow() - start).total_seconds()
         best_d = None
         if best is not None and job.objective and job.objective.get("ranges") is not None:
             best_d = {
@@ -496,12 +496,6 @@ class Coordinator:
 
 class _JobFailedError(Exception):
     """A job-level error that ends the job as FAILED with this message."""
-
-
-def _aware(t):
-    from datetime import UTC
-
-    return t if t.tzinfo is not None else t.replace(tzinfo=UTC)
 
 
 __all__ = ["Coordinator"]

@@ -48,10 +48,6 @@ class Executor(ABC):
     def completed(self) -> list[BatchResult]:
         """Batches finished since the last call whose results the coordinator must store."""
 
-    @abstractmethod
-    def in_flight(self) -> int:
-        """Batches submitted and not yet returned by :meth:`completed`."""
-
     def wait(self, timeout: float) -> None:
         """Block up to ``timeout`` s or until a batch completes (default: sleep)."""
         import time

@@ -73,9 +73,6 @@ class CeleryExecutor(Executor):
     def completed(self) -> list[BatchResult]:
         return []
 
-    def in_flight(self) -> int:
-        return 0
-
     def wait(self, timeout: float) -> None:
         """Until a worker announces a stored batch, or ``timeout`` seconds."""
         from worker.app import DONE_CHANNEL

@@ -43,7 +43,6 @@ class LocalExecutor(Executor):
         self._pool = cf.ProcessPoolExecutor(
             max_workers=workers, mp_context=mp.get_context("spawn"), initializer=_init_worker
         )
-        self._futures: set[cf.Future] = set()
         self._done: list[BatchResult] = []
         self._lock = threading.Lock()
         self._event = threading.Event()
@@ -54,8 +53,6 @@ class LocalExecutor(Executor):
 
     def submit(self, request: BatchRequest) -> None:
         fut = self._pool.submit(evaluate_batch, request)
-        with self._lock:
-            self._futures.add(fut)
         fut.add_done_callback(lambda f, r=request: self._finished(f, r))
 
     def _finished(self, fut: cf.Future, request: BatchRequest) -> None:
@@ -67,7 +64,6 @@ class LocalExecutor(Executor):
                 "", f"{type(exc).__name__}: {exc}",
             )  # fmt: skip
         with self._lock:
-            self._futures.discard(fut)
             self._done.append(result)
         self._event.set()
 
@@ -76,10 +72,6 @@ class LocalExecutor(Executor):
             out, self._done = self._done, []
             self._event.clear()
         return out
-
-    def in_flight(self) -> int:
-        with self._lock:
-            return len(self._futures) + len(self._done)
 
     def wait(self, timeout: float) -> None:
         self._event.wait(timeout)

@@ -207,9 +207,6 @@ class DroppingExecutor(Executor):
     def completed(self) -> list[BatchResult]:
         return self.inner.completed()
 
-    def in_flight(self) -> int:
-        return self.inner.in_flight()
-
     def wait(self, timeout: float) -> None:
         self.inner.wait(timeout)
 
