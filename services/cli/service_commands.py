@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import time
 from pathlib import Path
 from typing import Annotated
 
@@ -133,44 +132,40 @@ def optimize_command(
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
 ) -> None:
     """Run a job without a server; writes DIR/result.json and DIR/result.tir."""
+    spec = _spec_or_fail(load_job_file(job_file))
+    run = run_spec_locally(spec, out, database_url, workers, quiet)
+    _print_table(run_console(), run.result)
+    print(f"result: {out / 'result.json'}  tire: {out / 'result.tir'}  "
+          f"plot: {out / 'convergence.png'}")  # fmt: skip
+
+
+def run_console():
+    """The console progress and tables go to (stderr: stdout stays for results)."""
     from rich.console import Console
+
+    return Console(stderr=True)
+
+
+def run_spec_locally(spec, out: Path, database_url: str | None, workers: int | None, quiet: bool):
+    """Run ``spec`` to its end (:func:`services.local_run.run_job`) with a progress bar;
+    write ``result.json``, ``result.tir`` and ``convergence.png`` to ``out``; exit ≠ 0
+    with a one-line message unless the job COMPLETED."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from services.coordinator import Coordinator
-    from services.db.engine import Database
-    from services.db.migrate import ensure_schema
-    from services.db.models import Job
-    from services.executors import make_executor
-    from services.jobs import create_job
+    from services.convergence_plot import write_convergence_plot
+    from services.local_run import create_local_job, run_local_job
     from services.results import result_tir_text
-    from services.security import create_key
     from services.states import JobStatus
 
-    spec = _spec_or_fail(load_job_file(job_file))
     out.mkdir(parents=True, exist_ok=True)
     url = database_url or f"sqlite:///{(out / 'tireopt.db').resolve()}"
     settings = _settings(url, workers)
-    ensure_schema(url)
-    db = Database(url)
-    with db.transaction() as s:
-        from sqlalchemy import select
-
-        from services.db.models import User
-
-        user = s.scalars(select(User).where(User.name == "cli")).first()
-        if user is None:
-            create_key(s, "cli")
-            user = s.scalars(select(User).where(User.name == "cli")).one()
-        job = create_job(s, user.id, spec, settings.model_copy(update={
-            "max_running_jobs_per_user": 10**6}))  # fmt: skip
-        job_id = job.id
-    opt_settings = spec.optimizer.settings
-    total = int(opt_settings.get("max_generations", 100))
-    console = Console(stderr=True)
+    db, job_id = create_local_job(spec, settings)  # a SpecError: `guarded`'s one line
+    total = int(spec.optimizer.settings.get("max_generations", 100))
     progress = Progress(
         TextColumn("gen {task.completed:>3}/{task.total}"), BarColumn(),
         TextColumn("best Err {task.fields[best]:>9} %"), TimeElapsedColumn(),
-        console=console, disable=quiet,
+        console=run_console(), disable=quiet,
     )  # fmt: skip
     task = progress.add_task("optimize", total=total, best="-")
 
@@ -179,45 +174,14 @@ def optimize_command(
         progress.update(task, completed=g["generation"] + 1,
                         best=f"{best:.4g}" if best is not None else "-")  # fmt: skip
 
-    executor = make_executor(settings.executor, settings.workers)
-    t0 = time.perf_counter()
-    try:
-        with progress:
-            coordinator = Coordinator(
-                db, executor, settings, job_ids=[job_id], on_generation=on_generation
-            )
-            status = coordinator.run_until_finished(job_id)
-    finally:
-        executor.close()
-    with db.transaction() as s:
-        job = s.get(Job, job_id)
-        result = dict(job.result or {})
-        context = job.context
-        message = job.error_message
-    result.setdefault("status", status)
-    result["wall_s"] = result.get("wall_s", time.perf_counter() - t0)
-    result["job_id"] = job_id
-    (out / "result.json").write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
-    if status != JobStatus.COMPLETED:
-        fail(f"job {status}: {message or 'no result'}")
-    (out / "result.tir").write_text(result_tir_text(context, result), encoding="utf-8")
-    with db.transaction() as s:
-        from sqlalchemy import select
-
-        from services.db.models import Generation
-
-        gens = [
-            {"number": g.number, "best_error": g.best_error, "median_error": g.median_error,
-             "size": g.size}
-            for g in s.scalars(select(Generation).where(
-                Generation.job_id == job_id, Generation.status == "EVALUATED"
-            ).order_by(Generation.number))
-        ]  # fmt: skip
-    from services.convergence_plot import write_convergence_plot
-
-    plot = write_convergence_plot(gens, out / "convergence.png", spec.name or "")
-    _print_table(console, result)
-    print(f"result: {out / 'result.json'}  tire: {out / 'result.tir'}  plot: {plot}")
+    with progress:
+        run = run_local_job(db, job_id, settings, on_generation)
+    (out / "result.json").write_text(json.dumps(run.result, indent=2) + "\n", encoding="utf-8")
+    if run.status != JobStatus.COMPLETED:
+        fail(f"job {run.status}: {run.message or 'no result'}")
+    (out / "result.tir").write_text(result_tir_text(run.context, run.result), encoding="utf-8")
+    write_convergence_plot(run.generations, out / "convergence.png", spec.name or "")
+    return run
 
 
 def _print_table(console, result: dict) -> None:

@@ -1,0 +1,162 @@
+"""The validation case: reproduce a real tire from nothing but its driving behaviour.
+
+A real (measured) tire is simulated on the vehicle through the five-maneuver set
+:data:`VALIDATION_MANEUVERS`; its objective maneuver criteria (OMC) become the targets of an
+optimization that starts from a *generic* base tire and varies the characteristic values
+(CVs) :data:`FULL_CVS` (or :data:`QUICK_CVS`) within the catalogue's default bounds. Nothing
+of the real tire reaches the optimizer but those target values.
+
+Generic base tire (default)
+    :func:`sim.tire.cv_translate.neutral_base` of the real tire: every MF coefficient set to
+    its documented neutral value and every scaling factor to 1; only the tire's size and
+    operating data are kept (radius, width, FNOMIN, LONGVL, pressures, validity ranges,
+    inertia) — what an engineer knows of a tire before it exists. Another ``.tir`` may be
+    given instead (``--base``).
+
+Weights
+    The method's error ``Err = Σ_i |(OMC_i − target_i)/(OMC_max,i − OMC_min,i)| · w_i · 100``
+    with ``w_i = 1/n_g`` for the ``n_g`` criteria of maneuver ``g``: every maneuver counts
+    the same, however many criteria it has, and a maneuver's error
+    (:func:`analysis.validation.compare.maneuver_errors`) is the mean normalised deviation of
+    its criteria in %. ``Err`` is the sum of the five maneuver errors, so the fitness stop
+    ``Err < 1 %`` implies every maneuver error < 1 %.
+
+Criteria the real tire does not have (the critical speed of an understeering car, the yaw
+resonance of a heavily damped one) are dropped and listed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sim.maneuvers.catalogue import maneuver_settings
+from sim.omc import get_omc
+from sim.tire.parameters import MFParameterBatch
+from sim.tire.tir_io import TirFile, format_tir, parse_tir
+from sim.vehicle.parameters import VehicleParameters
+
+#: ISO 4138 ramp steer, ISO 7401 single sine, step steer and swept sine, straight braking.
+VALIDATION_MANEUVERS: tuple[str, ...] = (
+    "ramp_steer", "single_sine", "step_steer", "frequency_response", "straight_braking",
+)  # fmt: skip
+
+#: Design CVs of the full validation: lateral (stiffness, friction, peak slip, limit force,
+#: their load dependence, camber), longitudinal (braking), offsets, relaxation.
+FULL_CVS: tuple[str, ...] = (
+    "ky_nom", "mu_y_nom", "alpha_peak_norm", "fy_limit_ratio_nom", "ky_load_ratio",
+    "mu_y_load_ratio", "alpha_peak_load_ratio", "kx_nom", "mu_x_nom", "kappa_peak_norm",
+    "mu_x_load_ratio", "sigma_y_nom", "sigma_y_load_ratio", "camber_stiffness_nom",
+    "ky_camber_change", "fy_offset_nom", "fy_kappa_induced",
+)  # fmt: skip
+
+#: Design CVs of ``--quick``: the ones that move the five maneuvers' criteria most.
+QUICK_CVS: tuple[str, ...] = (
+    "ky_nom", "mu_y_nom", "alpha_peak_norm", "ky_load_ratio", "mu_x_nom", "sigma_y_nom",
+    "camber_stiffness_nom", "fy_kappa_induced",
+)  # fmt: skip
+
+#: Optimizer of the full validation and of ``--quick`` (see ADR 0009 for the choice).
+FULL_OPTIMIZER: dict = {
+    "strategy": "cmaes",
+    "settings": {"popsize": 24, "max_generations": 1000, "derivative_tol": 0.0,
+                 "target_error": 1.0, "max_wall_s": 540.0},
+}  # fmt: skip
+QUICK_OPTIMIZER: dict = {
+    "strategy": "cmaes",
+    "settings": {"popsize": 24, "max_generations": 60, "derivative_tol": 0.0,
+                 "target_error": 1.0},
+}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class ReferenceCriteria:
+    """The real tire's criteria: kept names and values (SI), weights, and dropped ones."""
+
+    names: list[str]
+    values: list[float]
+    weights: dict[str, float]
+    dropped: dict[str, str] = field(default_factory=dict)
+
+
+def reference_criteria(
+    real: MFParameterBatch, vehicle: VehicleParameters, maneuvers: tuple[str, ...]
+) -> ReferenceCriteria:
+    """Simulate the real tire once: every OMC of ``maneuvers``, the missing ones dropped.
+
+    Weights ``1/n_g`` per maneuver ``g`` over the kept criteria (module docstring).
+    """
+    import sim
+
+    ev = sim.evaluate(real, vehicle=vehicle, maneuvers=list(maneuvers))
+    names, values, dropped = [], [], {}
+    for j, n in enumerate(ev.names):
+        v = float(ev.omc[0, j])
+        if np.isfinite(v):
+            names.append(n)
+            values.append(v)
+        else:
+            dropped[n] = str(ev.missing[0, j] or "not defined for this tire")
+    counts: dict[str, int] = {}
+    for n in names:
+        g = get_omc(n).maneuver
+        counts[g] = counts.get(g, 0) + 1
+    weights = {n: 1.0 / counts[get_omc(n).maneuver] for n in names}
+    return ReferenceCriteria(names, values, weights, dropped)
+
+
+def neutral_base_text(real: TirFile) -> str:
+    """``.tir`` text of the generic base tire for ``real`` (module docstring).
+
+    The real file's comments are not carried over.
+    """
+    from sim.tire.cv_translate import neutral_base
+
+    neutral = neutral_base(real.to_batch())
+    changed = {k: float(v[0]) for k, v in neutral.values.items()}
+    text = format_tir(real, changed)
+    lines = [ln for ln in text.splitlines() if not ln.lstrip().startswith(("!", "$"))]
+    header = "$ generic base tire: neutral MF coefficients, size and operating data of the target"
+    return "\r\n".join([header, *lines]) + "\r\n"
+
+
+def validation_spec(
+    real_text: str,
+    base_text: str | None = None,
+    vehicle: dict | str = "default",
+    *,
+    quick: bool = False,
+    seed: int = 0,
+    optimizer: dict | None = None,
+    cvs: tuple[str, ...] | None = None,
+    name: str | None = None,
+) -> tuple[dict, ReferenceCriteria]:
+    """The job spec (``POST /v1/jobs`` JSON) of a validation, and the real tire's criteria.
+
+    ``base_text=None``: the generic base of the real tire (:func:`neutral_base_text`).
+    Targets are given as ``targets_from_tire`` (the real tire in the job's context, so that
+    the job's report can overlay it; the optimizer receives only the target values).
+    """
+    from services.spec import vehicle_parameters
+
+    real_tir = parse_tir(real_text)
+    car = vehicle_parameters(vehicle)
+    for m in VALIDATION_MANEUVERS:
+        maneuver_settings(m)  # the defaults must exist
+    crit = reference_criteria(real_tir.to_batch(), car, VALIDATION_MANEUVERS)
+    base = neutral_base_text(real_tir) if base_text is None else base_text
+    chosen = cvs if cvs is not None else (QUICK_CVS if quick else FULL_CVS)
+    opt = optimizer if optimizer is not None else (QUICK_OPTIMIZER if quick else FULL_OPTIMIZER)
+    spec = {
+        "name": name or ("validation (quick)" if quick else "validation"),
+        "base_tire": {"tir": base},
+        "vehicle": vehicle,
+        "maneuvers": [{"name": m} for m in VALIDATION_MANEUVERS],
+        "targets_from_tire": {"tire": {"tir": real_text}, "omc": crit.names,
+                              "weights": crit.weights},
+        "design_variables": [{"cv": c} for c in chosen],
+        "optimizer": {"strategy": opt["strategy"], "settings": dict(opt["settings"])},
+        "seed": seed,
+    }  # fmt: skip
+    return spec, crit

@@ -1,0 +1,209 @@
+"""``tireopt validate`` (reproduce a real tire from its OMC) and ``tireopt compensate``."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from services.cli.errors import fail, guarded
+
+QuickOption = Annotated[
+    bool, typer.Option("--quick", help="Reduced case (fewer CVs and generations).")
+]
+
+
+def _read_text(path: Path, what: str) -> str:
+    try:
+        return path.read_text(encoding="utf-8", errors="replace")
+    except OSError as exc:
+        fail(f"{what} {path}: {exc.strerror}")
+
+
+def _vehicle_dict(path: Path | None, what: str = "--vehicle") -> dict | str:
+    """A vehicle JSON file as the spec's ``vehicle`` field (validated; errors name the field)."""
+    if path is None:
+        return "default"
+    from services.spec import vehicle_parameters
+
+    try:
+        data = json.loads(_read_text(path, what))
+    except json.JSONDecodeError as exc:
+        fail(f"{what} {path}: line {exc.lineno}: invalid JSON: {exc.msg}")
+    if not isinstance(data, dict):
+        fail(f"{what} {path}: a JSON object is required")
+    try:
+        vehicle_parameters(data)
+    except ValueError as exc:
+        fail(f"{what} {path}: {exc}")
+    return data
+
+
+def _spec(data: dict):
+    from services.cli.service_commands import _spec_or_fail
+
+    return _spec_or_fail(data)
+
+
+def _write_json(path: Path, data: dict) -> None:
+    path.write_text(json.dumps(data, indent=2, default=_json_default) + "\n", encoding="utf-8")
+
+
+def _json_default(o):
+    import numpy as np
+
+    if isinstance(o, np.generic):
+        return o.item()
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def _finite_or_none(x: float | None) -> float | None:
+    import math
+
+    return None if x is None or not math.isfinite(x) else float(x)
+
+
+@guarded
+def validate_command(
+    tire: Annotated[Path, typer.Option("--tire", help="The real (measured) tire, .tir.")],
+    out: Annotated[Path, typer.Option("--out", help="Output directory.")],
+    base: Annotated[
+        Path | None, typer.Option("--base", help="Base tire .tir (default: generic).")
+    ] = None,
+    vehicle: Annotated[Path | None, typer.Option("--vehicle", help="Vehicle JSON.")] = None,
+    quick: QuickOption = False,
+    seed: Annotated[int, typer.Option(help="Seed of the optimizer.")] = 0,
+    database_url: Annotated[
+        str | None, typer.Option("--database-url", help="Default: sqlite file in --out.")
+    ] = None,
+    workers: Annotated[int | None, typer.Option(help="Worker processes.")] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
+) -> None:
+    """Reproduce a real tire from its driving behaviour alone, and report how close it gets.
+
+    Writes DIR/result.json (the keys of `tireopt optimize` plus maneuver_errors and
+    signal_nrms), DIR/report.html, DIR/report.json, DIR/result.tir and DIR/convergence.png.
+    """
+    from analysis.validation.case import validation_spec
+    from analysis.validation.compare import NRMS_TOLERANCE
+    from services.cli.service_commands import run_console, run_spec_locally
+    from services.reports import build_job_report
+
+    t0 = time.perf_counter()
+    real_text = _read_text(tire, "--tire")
+    base_text = _read_text(base, "--base") if base is not None else None
+    car = _vehicle_dict(vehicle)
+    try:
+        name = f"validation of {tire.name}" + (" (quick)" if quick else "")
+        data, crit = validation_spec(real_text, base_text, car, quick=quick, seed=seed, name=name)
+    except ValueError as exc:
+        fail(f"--tire {tire}: {exc}")
+    spec = _spec(data)
+    run = run_spec_locally(spec, out, database_url, workers, quiet)
+    report = build_job_report(
+        spec=run.spec, context=run.context, result=run.result, generations=run.generations,
+        title=f"Validation: {tire.name} reproduced from its OMC"
+        + (" (quick)" if quick else ""),
+        notes=[f"base tire: {base.name if base else 'generic (neutral coefficients)'}"]
+        + [f"criterion {n} dropped: {why}" for n, why in crit.dropped.items()],
+    )  # fmt: skip
+    rdata = report.data
+    errors = {g: _finite_or_none(v) for g, v in rdata["maneuver_errors"].items()}
+    signals = {k: _finite_or_none(v) for k, v in rdata["signal_nrms"].items()}
+    omc_ok = all(v is not None and v < 1.0 for v in errors.values())
+    sig_ok = all(v is not None and v <= NRMS_TOLERANCE for v in signals.values())
+    verdict = {
+        "passed": bool(omc_ok and sig_ok),
+        "maneuver errors < 1 %": omc_ok,
+        f"signal NRMS <= {NRMS_TOLERANCE:.0%}": sig_ok,
+        "criteria": len(crit.names),
+    }
+    rdata["verdict"] = verdict
+    report.rerender()
+    result = dict(run.result)
+    result.update({
+        "maneuver_errors": errors, "signal_nrms": signals, "nrms_tolerance": NRMS_TOLERANCE,
+        "validation": {
+            "passed": verdict["passed"], "quick": quick, "real_tire": str(tire),
+            "base_tire": str(base) if base else "generic",
+            "criteria": crit.names, "dropped_criteria": crit.dropped,
+            "tire_curve_nrms": rdata["tire_curve_nrms"],
+            "cv_identification": rdata["cv_identification"],
+            "total_wall_s": time.perf_counter() - t0,
+        },
+    })  # fmt: skip
+    _write_json(out / "result.json", result)
+    _write_json(out / "report.json", rdata)
+    (out / "report.html").write_text(report.html, encoding="utf-8")
+    console = run_console()
+    console.print(
+        f"validation {'PASSED' if verdict['passed'] else 'FAILED'}: best Err "
+        f"{run.result['best_error']:.4g} % over {len(crit.names)} criteria; per maneuver "
+        + ", ".join(f"{g} {v:.3g} %" if v is not None else f"{g} -" for g, v in errors.items())
+    )
+    print(f"result: {out / 'result.json'}  report: {out / 'report.html'}")
+
+
+@guarded
+def compensate_command(
+    tire: Annotated[Path, typer.Option("--tire", help="The baseline vehicle's tire, .tir.")],
+    vehicle: Annotated[Path, typer.Option("--vehicle", help="Baseline vehicle JSON.")],
+    modified: Annotated[Path, typer.Option("--modified", help="Modified vehicle JSON.")],
+    out: Annotated[Path, typer.Option("--out", help="Output directory.")],
+    seed: Annotated[int, typer.Option(help="Seed of the optimizer.")] = 0,
+    database_url: Annotated[
+        str | None, typer.Option("--database-url", help="Default: sqlite file in --out.")
+    ] = None,
+    workers: Annotated[int | None, typer.Option(help="Worker processes.")] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
+) -> None:
+    """Find tire CVs that give the modified vehicle the baseline vehicle's OMC.
+
+    Writes DIR/result.json (the keys of `tireopt optimize` plus a `compensation` block with
+    the modified vehicle's error against the baseline before and after), DIR/result.tir,
+    DIR/report.html and DIR/report.json.
+    """
+    from analysis.validation.compensation import compensation_spec, unchanged_error
+    from services.cli.service_commands import run_console, run_spec_locally
+    from services.reports import build_job_report
+
+    tire_text = _read_text(tire, "--tire")
+    base_car = _vehicle_dict(vehicle, "--vehicle")
+    mod_car = _vehicle_dict(modified, "--modified")
+    if mod_car == base_car:
+        fail("--modified: the modified vehicle equals the baseline; nothing to compensate")
+    try:
+        data, info = compensation_spec(tire_text, base_car, mod_car, seed=seed)
+    except ValueError as exc:
+        fail(f"--tire {tire}: {exc}")
+    spec = _spec(data)
+    run = run_spec_locally(spec, out, database_url, workers, quiet)
+    before, before_omc = unchanged_error(tire_text, mod_car, run.result["omc_table"])
+    after = float(run.result["best_error"])
+    reduction = 1.0 - after / before if before > 0 else 0.0
+    result = dict(run.result)
+    result["compensation"] = {
+        "baseline_vehicle": str(vehicle), "modified_vehicle": str(modified),
+        "error_unchanged_tire": before, "error_found_tire": after,
+        "error_reduction": reduction, "unchanged_tire_omc": before_omc,
+        "dropped_criteria": info["dropped"],
+    }  # fmt: skip
+    report = build_job_report(
+        spec=run.spec, context=run.context, result=run.result, generations=run.generations,
+        title=f"Compensation: {modified.name} vs {vehicle.name} on {tire.name}",
+        notes=[f"modified vehicle's Err against the baseline: unchanged tire {before:.3g} %, "
+               f"found tire {after:.3g} % (reduction {reduction:.0%})"],
+        verdict={"passed": reduction >= 0.8, "error reduction": f"{reduction:.1%}",
+                 "unchanged tire Err %": round(before, 4), "found tire Err %": round(after, 4)},
+    )  # fmt: skip
+    _write_json(out / "result.json", result)
+    _write_json(out / "report.json", report.data)
+    (out / "report.html").write_text(report.html, encoding="utf-8")
+    run_console().print(
+        f"compensation: Err of the modified vehicle against the baseline {before:.3g} % with "
+        f"the unchanged tire, {after:.3g} % with the found tire ({reduction:.0%} less)"
+    )
+    print(f"result: {out / 'result.json'}  tire: {out / 'result.tir'}")

@@ -1,0 +1,151 @@
+"""The report of a finished job: simulate the found tire beside its reference, render HTML.
+
+Reference tire: the job's target tire when it has one (``targets_from_tire`` — a validation),
+else the base tire (the report then shows what the optimization changed). The found tire is
+the base tire with the result's MF parameters (``result["mf_parameters"]``, stored once when
+the result was built). Both run through the job's maneuvers on the job's vehicle
+(:func:`analysis.validation.compare.simulate_pair`); the report adds the convergence history,
+the OMC table, the maneuver errors, the curve and time-history NRMS, the tire curves and the
+CV identification (:mod:`analysis.report.html`).
+"""
+
+from __future__ import annotations
+
+import platform
+from dataclasses import dataclass
+
+from sim.tire.parameters import MFParameterBatch
+from sim.vehicle.parameters import VehicleParameters
+
+
+@dataclass
+class JobReport:
+    """``html`` (self-contained), ``data`` (the raw JSON behind it) and the PNG ``images``."""
+
+    html: str
+    data: dict
+    images: dict[str, bytes]
+
+    def rerender(self) -> JobReport:
+        """The report again after ``data`` was amended (e.g. a verdict added)."""
+        from analysis.report.html import render_report
+
+        self.html = render_report(self.data, self.images)
+        return self
+
+
+def found_tire(context: dict, result: dict) -> MFParameterBatch:
+    """The base tire with the result's changed MF parameters."""
+    params = dict(context["base_tire"]["parameters"])
+    params.update(result.get("mf_parameters") or {})
+    return MFParameterBatch.from_dict(params)
+
+
+def comparison(context: dict, result: dict) -> dict:
+    """Simulate reference and found tire; ``{runs, signals, tire_curves, cvs, labels, ...}``."""
+    from analysis.validation.compare import (
+        cv_identification,
+        maneuver_errors,
+        signal_nrms,
+        simulate_pair,
+        tire_curve_distance,
+    )
+
+    base = MFParameterBatch.from_dict(context["base_tire"]["parameters"])
+    target = context.get("target_tire")
+    if target is not None:
+        reference = MFParameterBatch.from_dict(target["parameters"])
+        labels = ("target tire", "found tire")
+    else:
+        reference = base
+        labels = ("base tire", "found tire")
+    found = found_tire(context, result)
+    vehicle = VehicleParameters.model_validate(context["vehicle"])
+    maneuvers = [(name, settings) for name, settings in context["maneuvers"]]
+    runs = simulate_pair(reference, found, vehicle, maneuvers)
+    signals = signal_nrms(runs)
+    cv_rows = cv_identification(reference, found, context["cv_names"], context["lb"],
+                                context["ub"])  # fmt: skip
+    return {
+        "reference": reference, "found": found, "labels": labels, "runs": runs,
+        "signals": signals, "tire_curves": tire_curve_distance(reference, found),
+        "cv_identification": cv_rows,
+        "maneuver_errors": maneuver_errors(result.get("omc_table") or []),
+        "vehicle": vehicle,
+    }  # fmt: skip
+
+
+def _settings_table(spec: dict, context: dict, vehicle: VehicleParameters) -> dict:
+    opt = spec.get("optimizer") or {}
+    return {
+        "optimizer": opt.get("strategy", "ga"),
+        "optimizer settings": dict(opt.get("settings") or {}),
+        "seed": spec.get("seed"),
+        "design variables": {
+            n: f"[{lo:.6g}, {hi:.6g}]"
+            for n, lo, hi in zip(context["cv_names"], context["lb"], context["ub"], strict=True)
+        },
+        "maneuvers": ", ".join(name for name, _ in context["maneuvers"]),
+        "vehicle": vehicle.name,
+        "base tire MF version": context["base_tire"].get("version"),
+        "criteria": len(context.get("omc") or []),
+    }
+
+
+def build_job_report(
+    *,
+    spec: dict,
+    context: dict,
+    result: dict,
+    generations: list[dict],
+    title: str | None = None,
+    verdict: dict | None = None,
+    notes: list[str] | None = None,
+    extra: dict | None = None,
+) -> JobReport:
+    """The report of a finished job (its stored spec, context, result and generations)."""
+    from analysis.report.figures import convergence_png, maneuver_pngs, tire_curves_png
+    from analysis.report.html import render_report
+    from analysis.validation.compare import NRMS_TOLERANCE
+
+    cmp = comparison(context, result)
+    labels = cmp["labels"]
+    images = {"convergence": convergence_png(generations, title or "")}
+    images.update(maneuver_pngs(cmp["runs"], labels))
+    images["tire_curves"] = tire_curves_png(cmp["reference"], cmp["found"], labels)
+    signals = cmp["signals"]
+    data = {
+        "title": title or spec.get("name") or "tireopt job",
+        "status": result.get("status"),
+        "best_error": result.get("best_error"),
+        "stop_reason": result.get("stop_reason"),
+        "settings": _settings_table(spec, context, cmp["vehicle"]),
+        "generations": generations,
+        "omc_table": result.get("omc_table") or [],
+        "maneuver_errors": cmp["maneuver_errors"],
+        "signal_nrms": dict(signals.values),
+        "signal_nrms_notes": dict(signals.notes),
+        "nrms_tolerance": NRMS_TOLERANCE,
+        "tire_curve_nrms": cmp["tire_curves"],
+        "cv_identification": cmp["cv_identification"],
+        "wall_s": result.get("wall_s"),
+        "evaluations": result.get("evaluations"),
+        "generations_count": result.get("generations"),
+        "machine": {
+            "host": platform.node(),
+            "python": platform.python_version(),
+            "cpus": _cpus(),
+        },
+        "notes": [f"reference = {labels[0]}, compared with the {labels[1]}", *(notes or [])],
+    }
+    if verdict is not None:
+        data["verdict"] = verdict
+    if extra:
+        data.update(extra)
+    return JobReport(render_report(data, images), data, images)
+
+
+def _cpus() -> int:
+    import os
+
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
