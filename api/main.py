@@ -20,7 +20,7 @@ from fastapi.routing import APIRoute
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from api.limits import BodySizeLimit
-from api.routes import catalog, health, jobs, metrics, simulations, tires
+from api.routes import catalog, health, jobs, metrics, reports, simulations, tires
 from services.config import Settings, get_settings
 from services.db.engine import Database
 from services.spec import SpecError
@@ -86,7 +86,7 @@ def create_app(settings: Settings | None = None, *, run_coordinator: bool | None
         lifespan=lifespan,
         generate_unique_id_function=_operation_id,
     )
-    for module in (jobs, tires, simulations, catalog, health):
+    for module in (jobs, reports, tires, simulations, catalog, health):
         for route in module.router.routes:
             if isinstance(route, APIRoute) and route.summary is None:
                 # "Create job" rather than FastAPI's "Create Job Route" (docs, generated client).

@@ -145,6 +145,26 @@ def build_job_report(
     return JobReport(render_report(data, images), data, images)
 
 
+def json_safe(obj):
+    """``obj`` with numpy scalars as Python numbers and non-finite floats as None (strict JSON:
+    NaN marks a value that could not be computed, and the notes say why)."""
+    import math
+
+    import numpy as np
+
+    if isinstance(obj, dict):
+        return {str(k): json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [json_safe(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return json_safe(obj.tolist())
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
 def _cpus() -> int:
     import os
 

@@ -49,15 +49,11 @@ def _spec(data: dict):
 
 
 def _write_json(path: Path, data: dict) -> None:
-    path.write_text(json.dumps(data, indent=2, default=_json_default) + "\n", encoding="utf-8")
+    """Strict JSON (numpy scalars as numbers, NaN/inf as null)."""
+    from services.reports import json_safe
 
-
-def _json_default(o):
-    import numpy as np
-
-    if isinstance(o, np.generic):
-        return o.item()
-    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+    text = json.dumps(json_safe(data), indent=2, allow_nan=False)
+    path.write_text(text + "\n", encoding="utf-8")
 
 
 def _finite_or_none(x: float | None) -> float | None:

@@ -257,6 +257,53 @@ def test_missing_or_bad_key_is_401(anon, server, small_job, base_tire):
     assert anon.get("/readyz").status_code == 200
 
 
+# --------------------------------------------------------------------------- 5. report
+def test_report_of_a_finished_job(alice, bob, small_job):
+    """``GET /v1/jobs/{id}/report`` is one self-contained HTML page with every section, the
+    result's numbers in it, and ``/report.json`` the same data as strict JSON: best Err equal
+    to the result's, one maneuver error per job maneuver whose weighted sum is the best Err
+    (weights 1: each group's error is its mean term, times its size), the NRMS of both
+    maneuvers' curves, the target tire as the reference. Another user gets 404."""
+    from analysis.report.html import REPORT_SECTIONS
+    from sim.omc import get_omc
+    from tests.report_parser import parse
+
+    job_id, result = small_job["id"], small_job["result"]
+    r = alice.get(f"/v1/jobs/{job_id}/report")
+    assert r.status_code == 200, r.text[:300]
+    assert r.headers["content-type"].startswith("text/html")
+    doc = parse(r.text)
+    assert [sid for sid in doc.sections if sid in REPORT_SECTIONS] == list(REPORT_SECTIONS)
+    assert doc.imgs and all(src.startswith("data:image/png;base64,") for src in doc.imgs)
+    assert not any(v.startswith(("http://", "https://")) for _, v in doc.attrs)
+    omc_rows = {row[0] for row in doc.tables.get("omc", [])}
+    assert {row["omc"] for row in result["omc_table"]} <= omc_rows
+    data = alice.get(f"/v1/jobs/{job_id}/report.json").json()
+    assert data["best_error"] == result["best_error"]
+    errs = data["maneuver_errors"]
+    assert set(errs) == {"ramp_steer", "step_steer"}
+    n = {g: sum(get_omc(t["omc"]).maneuver == g for t in result["omc_table"]) for g in errs}
+    assert math.isclose(sum(errs[g] * n[g] for g in errs), result["best_error"], rel_tol=1e-9)
+    keys = set(data["signal_nrms"])
+    assert {"ramp_steer.beta(ay)", "step_steer.yaw_rate(t)"} <= keys
+    assert all(k.split(".")[0] in errs for k in keys)
+    assert any("target tire" in note for note in data["notes"])
+    assert bob.get(f"/v1/jobs/{job_id}/report").status_code == 404
+    assert bob.get(f"/v1/jobs/{job_id}/report.json").status_code == 404
+
+
+def test_report_of_an_unfinished_job_is_409(alice, base_tire):
+    """A job that has not finished has no report yet: 409 with a JSON message."""
+    job_id = submit(alice, small_spec(base_tire["id"], generations=50, name="report 409"))
+    try:
+        r = alice.get(f"/v1/jobs/{job_id}/report")
+        assert r.status_code == 409, r.text[:200]
+        assert "no result yet" in r.json()["detail"]
+    finally:
+        alice.post(f"/v1/jobs/{job_id}/cancel")
+        wait_for_job(alice, job_id)
+
+
 # --------------------------------------------------------------------------- 3. crash
 def test_sigkill_mid_job_resumes_to_the_uninterrupted_result(server, keys, base_tire):
     """SIGKILL of ``tireopt serve`` while a seeded job runs (≥ 1 generation evaluated), then
