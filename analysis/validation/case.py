@@ -22,7 +22,10 @@ Weights
     ``Err < 1 %`` implies every maneuver error < 1 %.
 
 Criteria the real tire does not have (the critical speed of an understeering car, the yaw
-resonance of a heavily damped one) are dropped and listed.
+resonance of a heavily damped one) are dropped and listed, and so are the criteria no tire
+can change (:data:`TIRE_INSENSITIVE`): with the method's range normalisation their spread
+over the first generation is numerical noise, and a noise-sized range would let them
+dominate ``Err``.
 """
 
 from __future__ import annotations
@@ -65,9 +68,16 @@ FULL_OPTIMIZER: dict = {
 }  # fmt: skip
 QUICK_OPTIMIZER: dict = {
     "strategy": "cmaes",
-    "settings": {"popsize": 24, "max_generations": 60, "derivative_tol": 0.0,
+    "settings": {"popsize": 24, "max_generations": 50, "derivative_tol": 0.0,
                  "target_error": 1.0},
 }  # fmt: skip
+
+
+#: Criteria the tire does not influence in this vehicle model, and why.
+TIRE_INSENSITIVE: dict[str, str] = {
+    "roll_gradient": "set by the suspension (roll stiffness, CoG and roll-centre heights), "
+    "not by the tire: its spread over tire designs is ~1e-4 of its value",
+}
 
 
 @dataclass(frozen=True)
@@ -93,7 +103,9 @@ def reference_criteria(
     names, values, dropped = [], [], {}
     for j, n in enumerate(ev.names):
         v = float(ev.omc[0, j])
-        if np.isfinite(v):
+        if n in TIRE_INSENSITIVE:
+            dropped[n] = TIRE_INSENSITIVE[n]
+        elif np.isfinite(v):
             names.append(n)
             values.append(v)
         else:

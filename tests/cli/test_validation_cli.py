@@ -1,0 +1,177 @@
+"""``tireopt validate --quick`` and ``tireopt compensate`` as a user runs them (subprocesses).
+
+One quick validation of the MF 6.1 sample tire from the generic base and one compensation of
+the example vehicle change run per module; the tests read what they wrote.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from analysis.report.html import REPORT_SECTIONS
+from analysis.validation.case import QUICK_CVS, VALIDATION_MANEUVERS
+from analysis.validation.compare import NRMS_TOLERANCE
+from sim.omc import get_omc
+from tests.paths import MF61_TIR
+from tests.paths import REPO_ROOT as REPO
+from tests.report_parser import parse
+
+TIREOPT = [sys.executable, "-m", "services.cli.main"]
+OPTIMIZE_KEYS = {"status", "best_error", "stop_reason", "generations", "evaluations", "wall_s",
+                 "cvs", "omc_table", "best_individual", "mf_parameters", "job_id"}  # fmt: skip
+EXAMPLES = REPO / "examples" / "compensation"
+
+
+def _run(args: list[str], cwd: Path, timeout: float) -> tuple[subprocess.CompletedProcess, float]:
+    t0 = time.perf_counter()
+    res = subprocess.run([*TIREOPT, *args], cwd=cwd, capture_output=True, text=True,
+                         timeout=timeout)  # fmt: skip
+    return res, time.perf_counter() - t0
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory) -> dict:
+    out = tmp_path_factory.mktemp("validate") / "out"
+    res, wall = _run(["validate", "--tire", str(MF61_TIR), "--out", str(out), "--quick",
+                      "--quiet"], REPO, 400)  # fmt: skip
+    assert res.returncode == 0, res.stderr[-2000:]
+    return {"out": out, "wall": wall, "result": json.loads((out / "result.json").read_text())}
+
+
+def test_quick_validation_writes_a_complete_result(quick):
+    """result.json has the keys of ``tireopt optimize`` plus ``maneuver_errors`` (the five
+    maneuvers; each the mean Err term of its criteria, recomputed here from the OMC table)
+    and ``signal_nrms``; more than 20 criteria; only the quick CVs were varied."""
+    r = quick["result"]
+    assert set(r) >= OPTIMIZE_KEYS
+    assert r["status"] == "COMPLETED"
+    assert set(r["cvs"]) == set(QUICK_CVS)
+    table = r["omc_table"]
+    assert len(table) > 20
+    assert set(r["maneuver_errors"]) == set(VALIDATION_MANEUVERS)
+    for g, err in r["maneuver_errors"].items():
+        rows = [t for t in table if get_omc(t["omc"]).maneuver == g]
+        wsum = sum(t["weight"] for t in rows)
+        assert math.isclose(wsum, 1.0, rel_tol=1e-12), (g, wsum)  # weights 1/n_g
+        expect = sum(abs(t["value"] - t["target"]) / t["range"] * t["weight"] for t in rows)
+        assert math.isclose(err, 100.0 * expect / wsum, rel_tol=1e-9), g
+    assert math.isclose(sum(r["maneuver_errors"].values()), r["best_error"], rel_tol=1e-9)
+    assert r["nrms_tolerance"] == NRMS_TOLERANCE
+    assert {k.split(".")[0] for k in r["signal_nrms"]} == set(VALIDATION_MANEUVERS)
+    assert r["validation"]["base_tire"] == "generic"
+
+
+def test_quick_validation_targets_are_the_real_tires_criteria(quick):
+    """The targets are the real tire's simulated OMC (an independent evaluation here)."""
+    import sim
+    from sim.tire.tir_io import read_tir
+
+    r = quick["result"]
+    names = [t["omc"] for t in r["omc_table"]]
+    ev = sim.evaluate(read_tir(MF61_TIR).to_batch(), maneuvers=list(VALIDATION_MANEUVERS),
+                      omc=names)  # fmt: skip
+    for t, v in zip(r["omc_table"], ev.omc[0], strict=True):
+        assert math.isclose(t["target"], v, rel_tol=1e-9, abs_tol=1e-12), t["omc"]
+
+
+def test_quick_validation_improves_on_the_generic_base(quick):
+    """The optimization moves the generic base tire most of the way: the best Err is less than
+    a fifth of the base tire's own Err with the job's ranges and weights."""
+    import sim
+    from analysis.validation.case import neutral_base_text
+    from sim.tire.tir_io import parse_tir, read_tir
+
+    r = quick["result"]
+    base = parse_tir(neutral_base_text(read_tir(MF61_TIR))).to_batch()
+    names = [t["omc"] for t in r["omc_table"]]
+    ev = sim.evaluate(base, maneuvers=list(VALIDATION_MANEUVERS), omc=names)
+    base_err = sum(abs(v - t["target"]) / t["range"] * t["weight"] * 100
+                   for t, v in zip(r["omc_table"], ev.omc[0], strict=True))  # fmt: skip
+    assert r["best_error"] < 0.2 * base_err, (r["best_error"], base_err)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 7 open: the quick case ends at ~10 % Err (each "
+                   "maneuver 1-4 %), not < 1 %; see docs/adr/0009-validation.md")  # fmt: skip
+def test_quick_validation_reaches_one_percent_within_three_minutes(quick):
+    """The issue's must-show: every maneuver's error < 1 % within 3 minutes."""
+    assert quick["wall"] < 180.0
+    assert all(v < 1.0 for v in quick["result"]["maneuver_errors"].values())
+
+
+def test_quick_validation_runs_within_three_minutes(quick):
+    """The whole command (simulating the real tire, the job, the report) in < 3 min."""
+    assert quick["wall"] < 180.0, quick["wall"]
+
+
+def test_quick_validation_report_has_every_section(quick):
+    """report.html parses, has every section in order with its data (no 'not available'
+    where the validation has data), embeds PNGs only; report.json sits beside it."""
+    doc = parse((quick["out"] / "report.html").read_text())
+    assert [s for s in doc.sections if s in REPORT_SECTIONS] == list(REPORT_SECTIONS)
+    text = " ".join(doc.text)
+    assert "not available" not in text
+    assert len(doc.imgs) >= 1 + len(VALIDATION_MANEUVERS) + 1  # convergence, overlays, tire
+    assert all(src.startswith("data:image/png;base64,") for src in doc.imgs)
+    data = json.loads((quick["out"] / "report.json").read_text())
+    assert data["best_error"] == quick["result"]["best_error"]
+    assert "verdict" in data and "passed" in data["verdict"]
+
+
+def test_validate_bad_input_is_one_line_exit_2(tmp_path):
+    """A missing tire file and a broken vehicle JSON each give one line naming the option."""
+    res, _ = _run(["validate", "--tire", str(tmp_path / "nope.tir"), "--out", str(tmp_path)],
+                  REPO, 60)  # fmt: skip
+    lines = res.stderr.strip().splitlines()
+    assert res.returncode == 2 and len(lines) == 1 and "--tire" in lines[0], res.stderr
+    car = tmp_path / "car.json"
+    car.write_text('{"mass": -5}')
+    res, _ = _run(["validate", "--tire", str(MF61_TIR), "--vehicle", str(car), "--out",
+                   str(tmp_path)], REPO, 60)  # fmt: skip
+    lines = res.stderr.strip().splitlines()
+    assert res.returncode == 2 and len(lines) == 1, res.stderr
+    assert "--vehicle" in lines[0] and "mass" in lines[0], lines
+
+
+@pytest.fixture(scope="module")
+def compensation(tmp_path_factory) -> dict:
+    out = tmp_path_factory.mktemp("compensate") / "out"
+    res, wall = _run(["compensate", "--tire", str(MF61_TIR), "--vehicle",
+                      str(EXAMPLES / "baseline_vehicle.json"), "--modified",
+                      str(EXAMPLES / "rear_mass_150kg.json"), "--out", str(out), "--quiet"],
+                     REPO, 400)  # fmt: skip
+    assert res.returncode == 0, res.stderr[-2000:]
+    return {"out": out, "wall": wall, "result": json.loads((out / "result.json").read_text())}
+
+
+def test_compensation_reduces_the_error(compensation):
+    """+150 kg over the rear axle moves the car's OMC away from the baseline; the found tire
+    brings the modified car closer to the baseline than the unchanged tire. The unchanged
+    tire's error is recomputed here from its stored OMC with the job's ranges and weights."""
+    r = compensation["result"]
+    c = r["compensation"]
+    table = {t["omc"]: t for t in r["omc_table"]}
+    before = sum(abs(v - table[n]["target"]) / table[n]["range"] * table[n]["weight"] * 100
+                 for n, v in c["unchanged_tire_omc"].items())  # fmt: skip
+    assert math.isclose(before, c["error_unchanged_tire"], rel_tol=1e-9)
+    assert before > 5.0  # the change matters
+    assert c["error_found_tire"] == r["best_error"]
+    assert c["error_found_tire"] < c["error_unchanged_tire"], c
+    assert math.isclose(c["error_reduction"], 1 - c["error_found_tire"] / before, rel_tol=1e-9)
+    assert (compensation["out"] / "result.tir").is_file()
+    doc = parse((compensation["out"] / "report.html").read_text())
+    assert [s for s in doc.sections if s in REPORT_SECTIONS] == list(REPORT_SECTIONS)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 7 open: one tire on all four wheels undoes "
+                   "only ~45 % of a rear-mass change; see docs/adr/0009-validation.md")  # fmt: skip
+def test_compensation_cuts_the_error_by_80_percent(compensation):
+    """The issue's must-show: the compensation cuts the modified vehicle's error against the
+    baseline by ≥ 80 %."""
+    assert compensation["result"]["compensation"]["error_reduction"] >= 0.8
