@@ -4,7 +4,14 @@ from __future__ import annotations
 
 import typer
 
-from services.cli import demo, service_commands, sim_commands, tire_commands, validation_commands
+from services.cli import (
+    analysis_commands,
+    demo,
+    service_commands,
+    sim_commands,
+    tire_commands,
+    validation_commands,
+)
 
 app = typer.Typer(
     help="tireopt: virtual tire design (Magic Formula tire core, vehicle maneuvers, GA).",
@@ -21,6 +28,8 @@ app.command("coordinator")(service_commands.coordinator_command)
 app.command("optimize")(service_commands.optimize_command)
 app.command("validate")(validation_commands.validate_command)
 app.command("compensate")(validation_commands.compensate_command)
+app.command("sensitivity")(analysis_commands.sensitivity_command)
+app.command("correlate")(analysis_commands.correlate_command)
 app.command("worker")(service_commands.worker_command)
 app.command("workers")(service_commands.workers_command)
 app.add_typer(service_commands.keys_app, name="keys")
