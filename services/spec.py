@@ -129,8 +129,46 @@ class OptimizerSpec(_Strict):
     settings: dict[str, Any] = Field(default_factory=dict)
 
 
+#: Job kinds: an optimization, or an analysis of the design space (a *study*).
+JOB_KINDS = ("optimize", "sensitivity", "correlation")
+STUDY_KINDS = ("sensitivity", "correlation")
+
+
+class StudySpec(_Strict):
+    """Settings of an analysis job (``kind`` ``sensitivity`` or ``correlation``).
+
+    ``sensitivity``: Sobol first-order and total indices of every OMC with respect to the
+    design variables within their bounds, from a Saltelli sample of ``n·(d + 2)`` designs
+    (:func:`analysis.sensitivity.sobol_analysis`; ``n`` a power of 2) with bootstrap
+    intervals. ``correlation``: Pearson and Spearman matrices of the OMC over ``n`` Sobol
+    designs and a suggested minimal independent set (|r| > ``threshold`` pairs thinned).
+    """
+
+    n: int = Field(default=64, ge=2, le=65536, description="Base sample size")
+    omc: list[str] | None = Field(
+        default=None, max_length=MAX_TARGETS, description="OMC analysed (default: all)"
+    )
+    n_bootstrap: int = Field(default=200, ge=2, le=10_000)
+    conf: float = Field(default=0.95, gt=0, lt=1)
+    threshold: float = Field(default=0.9, ge=0, le=1)
+
+    @field_validator("omc")
+    @classmethod
+    def _known(cls, v: list[str] | None) -> list[str] | None:
+        return None if v is None else [get_omc(n).name for n in v]
+
+
 class JobSpec(_Strict):
-    """A job: base tire, vehicle, maneuvers, targets, design variables, optimizer, seed."""
+    """A job: base tire, vehicle, maneuvers, targets, design variables, optimizer, seed.
+
+    ``kind`` ``optimize`` (default) searches CVs for the targets; ``sensitivity`` and
+    ``correlation`` are studies (:class:`StudySpec`): no targets and no optimizer, one
+    generation of sample designs through the same coordinator and executors, the analysis
+    in the result's ``analysis``.
+    """
+
+    kind: Literal["optimize", "sensitivity", "correlation"] = "optimize"
+    study: StudySpec | None = None
 
     name: str | None = Field(default=None, max_length=200)
     base_tire: TireRef
@@ -159,6 +197,10 @@ class JobSpec(_Strict):
         dup = sorted({n for n in names if names.count(n) > 1})
         if dup:
             raise ValueError(f"maneuvers: listed more than once: {', '.join(dup)}")
+        if self.kind in STUDY_KINDS:
+            return self._consistent_study(names)
+        if self.study is not None:
+            raise ValueError("study: only for kind 'sensitivity' or 'correlation'")
         if (self.targets is None) == (self.targets_from_tire is None):
             raise ValueError("give exactly one of 'targets' or 'targets_from_tire'")
         for t in self.targets or []:
@@ -192,12 +234,49 @@ class JobSpec(_Strict):
         self.check_optimizer()
         return self
 
+    def _consistent_study(self, names: list[str]) -> JobSpec:
+        if self.targets is not None or self.targets_from_tire is not None:
+            raise ValueError(f"kind '{self.kind}': a study takes no 'targets' or "
+                             "'targets_from_tire'")  # fmt: skip
+        if self.study is None:
+            self.study = StudySpec()
+        for n in self.study.omc or []:
+            if get_omc(n).maneuver not in names:
+                raise ValueError(
+                    f"study.omc: '{n}' needs maneuver '{get_omc(n).maneuver}' in 'maneuvers'"
+                )
+        cvs = [d.cv for d in self.design_variables]
+        dup = sorted({n for n in cvs if cvs.count(n) > 1})
+        if dup:
+            raise ValueError(f"design_variables: listed more than once: {', '.join(dup)}")
+        n = self.study.n
+        if self.kind == "sensitivity" and n & (n - 1):
+            raise ValueError(f"study.n: must be a power of 2 for a sensitivity study (got {n})")
+        from services.config import get_settings
+
+        cost = self.study_size() * len(self.maneuvers)
+        cap = get_settings().max_job_cost
+        if cost > cap:
+            raise ValueError(
+                f"study.n: designs × maneuvers = {cost} exceeds the server's cap of {cap}"
+            )
+        return self
+
+    def study_size(self) -> int:
+        """Designs a study simulates: ``n (d + 2)`` (sensitivity) or ``n`` (correlation)."""
+        assert self.study is not None
+        d = len(self.design_variables)
+        return self.study.n * (d + 2) if self.kind == "sensitivity" else self.study.n
+
     # derived ------------------------------------------------------------------------------
     def maneuver_names(self) -> list[str]:
         return [m.name for m in self.maneuvers]
 
     def target_omc_names(self) -> list[str]:
-        """The OMC the objective compares, in objective order."""
+        """The OMC the objective compares (a study: analyses), in objective order."""
+        if self.kind in STUDY_KINDS:
+            assert self.study is not None
+            return list(self.study.omc) if self.study.omc else omc_names(self.maneuver_names())
         if self.targets is not None:
             return [t.omc for t in self.targets]
         tft = self.targets_from_tire
@@ -331,6 +410,11 @@ def objective_from_spec(
     ``target_values``: the simulated OMC of the target tire (``targets_from_tire``) for the
     criteria ``names`` (default :meth:`JobSpec.target_omc_names`).
     """
+    if spec.kind in STUDY_KINDS:  # no objective (errors stay None until the study sets 0)
+        names = spec.target_omc_names()
+        k = len(names)
+        return {"targets": [0.0] * k, "weights": [1.0] * k, "ranges": None,
+                "given_ranges": [None] * k, "names": names, "study": True}  # fmt: skip
     if spec.targets is not None:
         ranges = [t.range for t in spec.targets]
         return {

@@ -49,7 +49,11 @@ def _report(s, user, job_id: str) -> JobReport:
     return report
 
 
-@router.get("/{job_id}/report", response_class=HTMLResponse, responses=json_content(_ERRORS))
+@router.get(
+    "/{job_id}/report",
+    response_class=HTMLResponse,
+    responses=json_content({**UNAUTHORIZED, **_ERRORS}),
+)
 def get_report_route(job_id: str, user: CurrentUser, s: SessionDep):
     """The job's report as one self-contained HTML page (images embedded)."""
     return HTMLResponse(_report(s, user, job_id).html)

@@ -20,6 +20,7 @@ integration), so the same seed gives the same best individual however batches we
 
 from __future__ import annotations
 
+import json
 import logging
 import math
 import threading
@@ -48,7 +49,7 @@ from services.results_store import (
     penalty_error,
     store_batch_results,
 )
-from services.spec import JobSpec, objective_from_spec
+from services.spec import STUDY_KINDS, JobSpec, objective_from_spec
 from services.states import (
     ACTIVE_JOB,
     GenerationStatus,
@@ -240,14 +241,21 @@ class Coordinator:
             context = {**context, "omc": [context["omc"][j] for j in keep]}
             values = [values[j] for j in keep]
         objective = objective_from_spec(spec, values, context["omc"])
-        try:
-            opt = make_optimizer(
-                spec.optimizer.strategy, spec.design_space(), None, spec.optimizer.settings,
-                spec.seed,
-            )  # fmt: skip
-        except SettingsError as exc:
-            raise _JobFailedError(f"optimizer.settings: {exc}") from None
-        x = opt.ask()
+        if spec.kind in STUDY_KINDS:  # one generation: the study's sample
+            from analysis.studies import sample
+
+            x = sample(spec.kind, context["lb"], context["ub"], spec.study.n, spec.seed)
+            state = json.dumps({"strategy": "study", "kind": spec.kind})
+        else:
+            try:
+                opt = make_optimizer(
+                    spec.optimizer.strategy, spec.design_space(), None,
+                    spec.optimizer.settings, spec.seed,
+                )  # fmt: skip
+            except SettingsError as exc:
+                raise _JobFailedError(f"optimizer.settings: {exc}") from None
+            x = opt.ask()
+            state = opt.to_json()
         with self.db.transaction() as s:
             job = s.get(Job, job_id, with_for_update=True)
             if job.status != JobStatus.QUEUED:  # cancelled meanwhile, or another coordinator
@@ -256,7 +264,7 @@ class Coordinator:
             job.context = context
             job.status = JobStatus.RUNNING
             job.started_at = utcnow()
-            self._insert_generation(s, job, 0, x, opt.to_json())
+            self._insert_generation(s, job, 0, x, state)
             payload = {"status": JobStatus.RUNNING}
             if dropped:
                 payload["dropped_omc"] = dropped
@@ -368,6 +376,12 @@ class Coordinator:
             k = len(job.objective["names"])
             omc = omc_matrix([r.omc for r in rows], k)
             events = []
+            if job.objective.get("study"):
+                summary = self._finish_study(s, job, gen, rows, omc, events)
+                append_events(s, job_id, events)
+                if self.on_generation is not None:
+                    self.on_generation(job_id, summary)
+                return True
             if gen.number == 0 and job.objective.get("ranges") is None:
                 job.objective = complete_ranges(job.objective, omc)
             err = objective_of(job.objective).error(omc)
@@ -405,6 +419,48 @@ class Coordinator:
         if self.on_generation is not None:
             self.on_generation(job_id, summary)
         return True
+
+    def _finish_study(self, s: Session, job: Job, gen: Generation, rows: list, omc: np.ndarray,
+                      events: list) -> dict:  # fmt: skip
+        """A study's only generation is stored: compute the analysis, complete the job.
+
+        Individuals get error 0 (a study has no objective; the OMC are what it reports). An
+        analysis that cannot be computed (too many missing OMC) fails the job with the reason.
+        """
+        from analysis.studies import study_result
+
+        spec = JobSpec.model_validate(job.spec)
+        for r in rows:
+            if r.error is None:
+                r.error = 0.0
+                events.append(("individual", individual_payload(r)))
+        ctx = job.context
+        designs = np.array([r.genome for r in rows], dtype=float)
+        try:
+            analysis = study_result(
+                spec.kind, designs, omc, ctx["omc"], ctx["cv_names"], ctx["lb"], ctx["ub"],
+                n=spec.study.n, seed=spec.seed, n_bootstrap=spec.study.n_bootstrap,
+                conf=spec.study.conf, threshold=spec.study.threshold,
+            )  # fmt: skip
+        except ValueError as exc:
+            raise _JobFailedError(f"{spec.kind}: {exc}") from None
+        gen.status = GenerationStatus.EVALUATED
+        gen.evaluated_at = utcnow()
+        gen.best_error = gen.median_error = 0.0
+        summary = {
+            "generation": gen.number, "size": gen.size, "best_error": 0.0,
+            "median_error": 0.0, "mutation_rate": None, "best_so_far": None,
+            "evaluations": job.evaluations,
+        }  # fmt: skip
+        events.append(("generation", summary))
+        job.status = JobStatus.COMPLETED
+        job.finished_at = utcnow()
+        result = self._result(s, job, JobStatus.COMPLETED, f"{spec.kind} study complete")
+        result.update(kind=spec.kind, best_error=None, cvs={}, omc_table=[], best_individual=None,
+                      mf_parameters={}, analysis=analysis)  # fmt: skip
+        job.result = result
+        events.append(("status", {"status": JobStatus.COMPLETED, "best_error": None}))
+        return summary
 
     def _result(self, s: Session, job: Job, status: str, stop_reason: str | None) -> dict:
         best = s.scalars(

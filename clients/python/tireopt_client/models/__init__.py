@@ -14,6 +14,7 @@ from .individual_out_cvs import IndividualOutCvs
 from .job_out import JobOut
 from .job_out_spec import JobOutSpec
 from .job_spec import JobSpec
+from .job_spec_kind import JobSpecKind
 from .job_spec_vehicle_type_0 import JobSpecVehicleType0
 from .job_status import JobStatus
 from .job_summary import JobSummary
@@ -27,12 +28,14 @@ from .optimizer_spec import OptimizerSpec
 from .optimizer_spec_settings import OptimizerSpecSettings
 from .optimizer_spec_strategy import OptimizerSpecStrategy
 from .result_out import ResultOut
+from .result_out_analysis_type_0 import ResultOutAnalysisType0
 from .result_out_best_individual_type_0 import ResultOutBestIndividualType0
 from .result_out_cvs import ResultOutCvs
 from .result_out_mf_parameters import ResultOutMfParameters
 from .simulation_out import SimulationOut
 from .simulation_request import SimulationRequest
 from .simulation_request_vehicle_type_0 import SimulationRequestVehicleType0
+from .study_spec import StudySpec
 from .target import Target
 from .targets_from_tire import TargetsFromTire
 from .targets_from_tire_weights_type_0 import TargetsFromTireWeightsType0
@@ -59,6 +62,7 @@ __all__ = (
     "JobOut",
     "JobOutSpec",
     "JobSpec",
+    "JobSpecKind",
     "JobSpecVehicleType0",
     "JobStatus",
     "JobSummary",
@@ -72,12 +76,14 @@ __all__ = (
     "OptimizerSpecSettings",
     "OptimizerSpecStrategy",
     "ResultOut",
+    "ResultOutAnalysisType0",
     "ResultOutBestIndividualType0",
     "ResultOutCvs",
     "ResultOutMfParameters",
     "SimulationOut",
     "SimulationRequest",
     "SimulationRequestVehicleType0",
+    "StudySpec",
     "Target",
     "TargetsFromTire",
     "TargetsFromTireWeightsType0",

@@ -5,6 +5,7 @@ from typing import TYPE_CHECKING, Any, Literal, TypeVar, cast
 
 from attrs import define as _attrs_define
 
+from ..models.job_spec_kind import JobSpecKind
 from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
@@ -12,6 +13,7 @@ if TYPE_CHECKING:
     from ..models.job_spec_vehicle_type_0 import JobSpecVehicleType0
     from ..models.maneuver_ref import ManeuverRef
     from ..models.optimizer_spec import OptimizerSpec
+    from ..models.study_spec import StudySpec
     from ..models.target import Target
     from ..models.targets_from_tire import TargetsFromTire
     from ..models.tire_ref import TireRef
@@ -24,31 +26,41 @@ T = TypeVar("T", bound="JobSpec")
 class JobSpec:
     """A job: base tire, vehicle, maneuvers, targets, design variables, optimizer, seed.
 
-    Attributes:
-        base_tire (TireRef): A tire: an uploaded one (``tire_id``) or the text of a ``.tir`` file (``tir``).
-        design_variables (list[DesignVariable]):
-        maneuvers (list[ManeuverRef] | Unset):
-        name (None | str | Unset):
-        optimizer (OptimizerSpec | Unset): ``strategy`` (ga | cmaes | de) and its settings (GA names as in
-            ``ga.settings``).
-        seed (int | Unset):  Default: 0.
-        targets (list[Target] | None | Unset):
-        targets_from_tire (None | TargetsFromTire | Unset):
-        vehicle (JobSpecVehicleType0 | Literal['default'] | Unset):  Default: 'default'.
+    ``kind`` ``optimize`` (default) searches CVs for the targets; ``sensitivity`` and
+    ``correlation`` are studies (:class:`StudySpec`): no targets and no optimizer, one
+    generation of sample designs through the same coordinator and executors, the analysis
+    in the result's ``analysis``.
+
+        Attributes:
+            base_tire (TireRef): A tire: an uploaded one (``tire_id``) or the text of a ``.tir`` file (``tir``).
+            design_variables (list[DesignVariable]):
+            kind (JobSpecKind | Unset):  Default: JobSpecKind.OPTIMIZE.
+            maneuvers (list[ManeuverRef] | Unset):
+            name (None | str | Unset):
+            optimizer (OptimizerSpec | Unset): ``strategy`` (ga | cmaes | de) and its settings (GA names as in
+                ``ga.settings``).
+            seed (int | Unset):  Default: 0.
+            study (None | StudySpec | Unset):
+            targets (list[Target] | None | Unset):
+            targets_from_tire (None | TargetsFromTire | Unset):
+            vehicle (JobSpecVehicleType0 | Literal['default'] | Unset):  Default: 'default'.
     """
 
     base_tire: TireRef
     design_variables: list[DesignVariable]
+    kind: JobSpecKind | Unset = JobSpecKind.OPTIMIZE
     maneuvers: list[ManeuverRef] | Unset = UNSET
     name: None | str | Unset = UNSET
     optimizer: OptimizerSpec | Unset = UNSET
     seed: int | Unset = 0
+    study: None | StudySpec | Unset = UNSET
     targets: list[Target] | None | Unset = UNSET
     targets_from_tire: None | TargetsFromTire | Unset = UNSET
     vehicle: JobSpecVehicleType0 | Literal["default"] | Unset = "default"
 
     def to_dict(self) -> dict[str, Any]:
         from ..models.job_spec_vehicle_type_0 import JobSpecVehicleType0  # noqa: PLC0415
+        from ..models.study_spec import StudySpec  # noqa: PLC0415
         from ..models.targets_from_tire import TargetsFromTire  # noqa: PLC0415
 
         base_tire = self.base_tire.to_dict()
@@ -57,6 +69,10 @@ class JobSpec:
         for design_variables_item_data in self.design_variables:
             design_variables_item = design_variables_item_data.to_dict()
             design_variables.append(design_variables_item)
+
+        kind: str | Unset = UNSET
+        if not isinstance(self.kind, Unset):
+            kind = self.kind.value
 
         maneuvers: list[dict[str, Any]] | Unset = UNSET
         if not isinstance(self.maneuvers, Unset):
@@ -76,6 +92,14 @@ class JobSpec:
             optimizer = self.optimizer.to_dict()
 
         seed = self.seed
+
+        study: dict[str, Any] | None | Unset
+        if isinstance(self.study, Unset):
+            study = UNSET
+        elif isinstance(self.study, StudySpec):
+            study = self.study.to_dict()
+        else:
+            study = self.study
 
         targets: list[dict[str, Any]] | None | Unset
         if isinstance(self.targets, Unset):
@@ -113,6 +137,8 @@ class JobSpec:
                 "design_variables": design_variables,
             }
         )
+        if kind is not UNSET:
+            field_dict["kind"] = kind
         if maneuvers is not UNSET:
             field_dict["maneuvers"] = maneuvers
         if name is not UNSET:
@@ -121,6 +147,8 @@ class JobSpec:
             field_dict["optimizer"] = optimizer
         if seed is not UNSET:
             field_dict["seed"] = seed
+        if study is not UNSET:
+            field_dict["study"] = study
         if targets is not UNSET:
             field_dict["targets"] = targets
         if targets_from_tire is not UNSET:
@@ -136,6 +164,7 @@ class JobSpec:
         from ..models.job_spec_vehicle_type_0 import JobSpecVehicleType0  # noqa: PLC0415
         from ..models.maneuver_ref import ManeuverRef  # noqa: PLC0415
         from ..models.optimizer_spec import OptimizerSpec  # noqa: PLC0415
+        from ..models.study_spec import StudySpec  # noqa: PLC0415
         from ..models.target import Target  # noqa: PLC0415
         from ..models.targets_from_tire import TargetsFromTire  # noqa: PLC0415
         from ..models.tire_ref import TireRef  # noqa: PLC0415
@@ -149,6 +178,13 @@ class JobSpec:
             design_variables_item = DesignVariable.from_dict(design_variables_item_data)
 
             design_variables.append(design_variables_item)
+
+        _kind = d.pop("kind", UNSET)
+        kind: JobSpecKind | Unset
+        if isinstance(_kind, Unset):
+            kind = UNSET
+        else:
+            kind = JobSpecKind(_kind)
 
         _maneuvers = d.pop("maneuvers", UNSET)
         maneuvers: list[ManeuverRef] | Unset = UNSET
@@ -176,6 +212,23 @@ class JobSpec:
             optimizer = OptimizerSpec.from_dict(_optimizer)
 
         seed = d.pop("seed", UNSET)
+
+        def _parse_study(data: object) -> None | StudySpec | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                study_type_0 = StudySpec.from_dict(data)
+
+                return study_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | StudySpec | Unset, data)
+
+        study = _parse_study(d.pop("study", UNSET))
 
         def _parse_targets(data: object) -> list[Target] | None | Unset:
             if data is None:
@@ -237,10 +290,12 @@ class JobSpec:
         job_spec = cls(
             base_tire=base_tire,
             design_variables=design_variables,
+            kind=kind,
             maneuvers=maneuvers,
             name=name,
             optimizer=optimizer,
             seed=seed,
+            study=study,
             targets=targets,
             targets_from_tire=targets_from_tire,
             vehicle=vehicle,

@@ -6,8 +6,11 @@ from typing import TYPE_CHECKING, Any, TypeVar, cast
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
+from ..types import UNSET, Unset
+
 if TYPE_CHECKING:
     from ..models.omc_row import OMCRow
+    from ..models.result_out_analysis_type_0 import ResultOutAnalysisType0
     from ..models.result_out_best_individual_type_0 import ResultOutBestIndividualType0
     from ..models.result_out_cvs import ResultOutCvs
     from ..models.result_out_mf_parameters import ResultOutMfParameters
@@ -30,6 +33,8 @@ class ResultOut:
         status (str):
         stop_reason (None | str):
         wall_s (float):
+        analysis (None | ResultOutAnalysisType0 | Unset): A study's analysis (Sobol indices, or correlation matrices)
+        kind (str | Unset): Job kind: optimize, sensitivity or correlation Default: 'optimize'.
     """
 
     best_error: float | None
@@ -42,9 +47,12 @@ class ResultOut:
     status: str
     stop_reason: None | str
     wall_s: float
+    analysis: None | ResultOutAnalysisType0 | Unset = UNSET
+    kind: str | Unset = "optimize"
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
+        from ..models.result_out_analysis_type_0 import ResultOutAnalysisType0  # noqa: PLC0415
         from ..models.result_out_best_individual_type_0 import ResultOutBestIndividualType0  # noqa: PLC0415
 
         best_error: float | None
@@ -76,6 +84,16 @@ class ResultOut:
 
         wall_s = self.wall_s
 
+        analysis: dict[str, Any] | None | Unset
+        if isinstance(self.analysis, Unset):
+            analysis = UNSET
+        elif isinstance(self.analysis, ResultOutAnalysisType0):
+            analysis = self.analysis.to_dict()
+        else:
+            analysis = self.analysis
+
+        kind = self.kind
+
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
         field_dict.update(
@@ -92,12 +110,17 @@ class ResultOut:
                 "wall_s": wall_s,
             }
         )
+        if analysis is not UNSET:
+            field_dict["analysis"] = analysis
+        if kind is not UNSET:
+            field_dict["kind"] = kind
 
         return field_dict
 
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         from ..models.omc_row import OMCRow  # noqa: PLC0415
+        from ..models.result_out_analysis_type_0 import ResultOutAnalysisType0  # noqa: PLC0415
         from ..models.result_out_best_individual_type_0 import ResultOutBestIndividualType0  # noqa: PLC0415
         from ..models.result_out_cvs import ResultOutCvs  # noqa: PLC0415
         from ..models.result_out_mf_parameters import ResultOutMfParameters  # noqa: PLC0415
@@ -152,6 +175,25 @@ class ResultOut:
 
         wall_s = d.pop("wall_s")
 
+        def _parse_analysis(data: object) -> None | ResultOutAnalysisType0 | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                analysis_type_0 = ResultOutAnalysisType0.from_dict(data)
+
+                return analysis_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | ResultOutAnalysisType0 | Unset, data)
+
+        analysis = _parse_analysis(d.pop("analysis", UNSET))
+
+        kind = d.pop("kind", UNSET)
+
         result_out = cls(
             best_error=best_error,
             best_individual=best_individual,
@@ -163,6 +205,8 @@ class ResultOut:
             status=status,
             stop_reason=stop_reason,
             wall_s=wall_s,
+            analysis=analysis,
+            kind=kind,
         )
 
         result_out.additional_properties = d

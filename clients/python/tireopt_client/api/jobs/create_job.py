@@ -89,6 +89,11 @@ def sync_detailed(
         body (JobSpec): A job: base tire, vehicle, maneuvers, targets, design variables,
             optimizer, seed.
 
+            ``kind`` ``optimize`` (default) searches CVs for the targets; ``sensitivity`` and
+            ``correlation`` are studies (:class:`StudySpec`): no targets and no optimizer, one
+            generation of sample designs through the same coordinator and executors, the analysis
+            in the result's ``analysis``.
+
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
@@ -121,6 +126,11 @@ def sync(
         body (JobSpec): A job: base tire, vehicle, maneuvers, targets, design variables,
             optimizer, seed.
 
+            ``kind`` ``optimize`` (default) searches CVs for the targets; ``sensitivity`` and
+            ``correlation`` are studies (:class:`StudySpec`): no targets and no optimizer, one
+            generation of sample designs through the same coordinator and executors, the analysis
+            in the result's ``analysis``.
+
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
         httpx.TimeoutException: If the request takes longer than Client.timeout.
@@ -147,6 +157,11 @@ async def asyncio_detailed(
     Args:
         body (JobSpec): A job: base tire, vehicle, maneuvers, targets, design variables,
             optimizer, seed.
+
+            ``kind`` ``optimize`` (default) searches CVs for the targets; ``sensitivity`` and
+            ``correlation`` are studies (:class:`StudySpec`): no targets and no optimizer, one
+            generation of sample designs through the same coordinator and executors, the analysis
+            in the result's ``analysis``.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -177,6 +192,11 @@ async def asyncio(
     Args:
         body (JobSpec): A job: base tire, vehicle, maneuvers, targets, design variables,
             optimizer, seed.
+
+            ``kind`` ``optimize`` (default) searches CVs for the targets; ``sensitivity`` and
+            ``correlation`` are studies (:class:`StudySpec`): no targets and no optimizer, one
+            generation of sample designs through the same coordinator and executors, the analysis
+            in the result's ``analysis``.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.

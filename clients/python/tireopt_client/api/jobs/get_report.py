@@ -33,7 +33,7 @@ def _parse_response(
         return response_200
 
     if response.status_code == 401:
-        response_401 = ErrorMessage.from_dict(response.text)
+        response_401 = ErrorMessage.from_dict(response.json())
 
         return response_401
 
