@@ -304,6 +304,30 @@ def test_report_of_an_unfinished_job_is_409(alice, base_tire):
         wait_for_job(alice, job_id)
 
 
+# --------------------------------------------------------------------------- 6. study
+def test_sensitivity_study_over_http(alice, base_tire):
+    """A sensitivity study submitted as a job runs to COMPLETED; ``/result`` carries the kind
+    and the Sobol indices of every OMC and CV; the
+    report endpoint answers 409 (a study has no best tire)."""
+    spec = {
+        "kind": "sensitivity", "name": "e2e study", "base_tire": {"tire_id": base_tire["id"]},
+        "maneuvers": [{"name": "ramp_steer", "settings": {"rate_deg_s": 8,
+                                                          "delta_h_max_deg": 120}}],
+        "design_variables": [{"cv": "ky_nom"}, {"cv": "mu_y_nom"}],
+        "study": {"n": 8, "omc": ["ay_max", "beta_delta_4"], "n_bootstrap": 20},
+    }  # fmt: skip
+    job_id = submit(alice, spec)
+    job = wait_for_job(alice, job_id)
+    assert job["status"] == "COMPLETED", job
+    r = alice.get(f"/v1/jobs/{job_id}/result").json()
+    assert r["kind"] == "sensitivity" and r["evaluations"] == 8 * 4
+    omc = r["analysis"]["omc"]
+    assert set(omc) == {"ay_max", "beta_delta_4"}
+    for o in omc.values():
+        assert set(o["ST"]) == {"ky_nom", "mu_y_nom"}
+    assert alice.get(f"/v1/jobs/{job_id}/report").status_code == 409
+
+
 # --------------------------------------------------------------------------- 3. crash
 def test_sigkill_mid_job_resumes_to_the_uninterrupted_result(server, keys, base_tire):
     """SIGKILL of ``tireopt serve`` while a seeded job runs (≥ 1 generation evaluated), then
