@@ -50,7 +50,30 @@ validate.log, the worker logs); without it a temporary directory is used and rem
 
 Results
 -------
-(filled in by the maintainers after a run)
+This machine: 2 vCPUs (AMD EPYC, KVM), Python 3.11; full case (17 CVs, CMA-ES λ = 24, the
+540 s wall stop of :data:`analysis.validation.case.FULL_OPTIMIZER`), 32 criteria, commit of
+2026-12-13. Commands::
+
+    .venv/bin/python benchmarks/bench_validation.py --configs local,celery \
+        --tire ../shared/tires/MagicFormula61_Paramerters.tir
+    .venv/bin/python benchmarks/bench_validation.py --configs local \\
+        --tire ../shared/tires/MagicFormula52_Paramerters.tir \\
+        --tire ../shared/tires/MagicFormula62_Paramerters.tir
+
+(per maneuver: ramp / step / sine / frequency response / braking)::
+
+    config tire      wall s evals gens evals/s Err %  per maneuver %              NRMS
+    local  MF 6.1 s.  547.8  6216  259    11.5  4.33  1.02/2.19/0.68/0.25/0.19  0.089
+    celery MF 6.1 s.  548.4  7992  333    14.8  4.27  1.01/2.13/0.66/0.29/0.18  0.092
+    local  MF 5.2 s.  551.4  6360  265    11.7 16.4   6.96/4.02/1.73/3.55/0.18  0.112
+    local  MF 6.2 s.  549.6  5256  219     9.7  4.36  as MF 6.1 (the same tire) 0.089
+
+Every run stays within 600 s (the time criterion stops it at 540 s); none passes (< 1 % per
+maneuver and NRMS ≤ 5 %): see ``docs/adr/0009-validation.md`` for why (the CV catalogue does
+not carry the κ-induced side force with camber and the M_z behaviour this car sees). The
+machine was not idle for the local MF 6.1 and MF 6.2 runs (other tests ran beside them), so
+their evaluation rates are low; the Celery run had it to itself. The 335/65 R22.5 truck tire
+(F_z0 = 16.9 kN, R_0 = 0.50 m) does not fit the passenger car and was not run.
 """
 
 from __future__ import annotations
