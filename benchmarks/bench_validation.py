@@ -54,7 +54,7 @@ This machine: 2 vCPUs (AMD EPYC, KVM), Python 3.11; full case (17 CVs, CMA-ES λ
 540 s wall stop of :data:`analysis.validation.case.FULL_OPTIMIZER`), 32 criteria, commit of
 2026-12-13. Commands::
 
-    .venv/bin/python benchmarks/bench_validation.py --configs local,celery \
+    .venv/bin/python benchmarks/bench_validation.py --configs local,celery \\
         --tire ../shared/tires/MagicFormula61_Paramerters.tir
     .venv/bin/python benchmarks/bench_validation.py --configs local \\
         --tire ../shared/tires/MagicFormula52_Paramerters.tir \\
