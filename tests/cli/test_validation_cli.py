@@ -97,8 +97,8 @@ def test_quick_validation_improves_on_the_generic_base(quick):
     assert r["best_error"] < 0.2 * base_err, (r["best_error"], base_err)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 7 open: the quick case ends at ~10 % Err (each "
-                   "maneuver 1-4 %), not < 1 %; see docs/adr/0009-validation.md")  # fmt: skip
+@pytest.mark.xfail(strict=True, reason="issue 7 open: the quick case ends well above 1 % per "
+                   "maneuver (structural floor); see docs/adr/0009-validation.md")  # fmt: skip
 def test_quick_validation_reaches_one_percent_within_three_minutes(quick):
     """The issue's must-show: every maneuver's error < 1 % within 3 minutes."""
     assert quick["wall"] < 180.0
@@ -170,7 +170,7 @@ def test_compensation_reduces_the_error(compensation):
 
 
 @pytest.mark.xfail(strict=True, reason="issue 7 open: one tire on all four wheels undoes "
-                   "only ~45 % of a rear-mass change; see docs/adr/0009-validation.md")  # fmt: skip
+                   "about half of a rear-mass change; see docs/adr/0009-validation.md")  # fmt: skip
 def test_compensation_cuts_the_error_by_80_percent(compensation):
     """The issue's must-show: the compensation cuts the modified vehicle's error against the
     baseline by ≥ 80 %."""
