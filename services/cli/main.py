@@ -7,6 +7,7 @@ import typer
 from services.cli import (
     analysis_commands,
     demo,
+    metamodel_commands,
     service_commands,
     sim_commands,
     tire_commands,
@@ -32,6 +33,7 @@ app.command("sensitivity")(analysis_commands.sensitivity_command)
 app.command("correlate")(analysis_commands.correlate_command)
 app.command("worker")(service_commands.worker_command)
 app.command("workers")(service_commands.workers_command)
+app.add_typer(metamodel_commands.metamodel_app, name="metamodel")
 app.add_typer(service_commands.keys_app, name="keys")
 app.add_typer(service_commands.db_app, name="db")
 
