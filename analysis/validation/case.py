@@ -68,7 +68,7 @@ FULL_OPTIMIZER: dict = {
 }  # fmt: skip
 QUICK_OPTIMIZER: dict = {
     "strategy": "cmaes",
-    "settings": {"popsize": 24, "max_generations": 30, "derivative_tol": 0.0,
+    "settings": {"popsize": 24, "max_generations": 20, "derivative_tol": 0.0,
                  "target_error": 1.0},
 }  # fmt: skip
 

@@ -39,7 +39,7 @@ BOX_FRACTION = 0.25
 
 COMPENSATION_OPTIMIZER: dict = {
     "strategy": "cmaes",
-    "settings": {"popsize": 16, "max_generations": 25, "derivative_tol": 0.0,
+    "settings": {"popsize": 16, "max_generations": 15, "derivative_tol": 0.0,
                  "target_error": 0.5},
 }  # fmt: skip
 

@@ -17,6 +17,17 @@ FAST = ["--set", "ramp_steer.rate_deg_s=8", "--set", "ramp_steer.delta_h_max_deg
 PREFIX = [sys.executable, "-m", "services.cli.main"]
 
 
+def run_in_process(*args: object) -> subprocess.CompletedProcess:
+    """The same command through typer's runner in this process (bad-input cases: no
+    interpreter start per case); stdout and stderr kept apart as in a subprocess."""
+    from typer.testing import CliRunner
+
+    from services.cli.main import app
+
+    res = CliRunner().invoke(app, [str(a) for a in args])
+    return subprocess.CompletedProcess(args, res.exit_code, res.stdout, res.stderr)
+
+
 def run(*args: object) -> subprocess.CompletedProcess:
     return subprocess.run([*PREFIX, *map(str, args)], capture_output=True, text=True,
                           timeout=120, cwd=REPO_ROOT)  # fmt: skip
@@ -102,13 +113,13 @@ def test_correlate_end_to_end(tmp_path):
 )  # fmt: skip
 def test_bad_input_one_line_exit_2(tmp_path, args, expected):
     cmd, *rest = args
-    line = one_line_error(run(cmd, "--tire", MF61_TIR, *rest, "--out", tmp_path / "o"))
+    line = one_line_error(run_in_process(cmd, "--tire", MF61_TIR, *rest, "--out", tmp_path / "o"))
     assert expected in line, line
     assert not (tmp_path / "o" / "sobol.json").exists()
 
 
 @pytest.mark.parametrize("cmd", ["sensitivity", "correlate"])
 def test_missing_tire_file(tmp_path, cmd):
-    line = one_line_error(run(cmd, "--tire", tmp_path / "missing.tir", "--cvs", "ky_nom",
-                              "--omc", "ay_max", "--out", tmp_path / "o"))  # fmt: skip
+    args = ("--tire", tmp_path / "missing.tir", "--cvs", "ky_nom", "--omc", "ay_max")
+    line = one_line_error(run_in_process(cmd, *args, "--out", tmp_path / "o"))
     assert "--tire" in line and "missing.tir" in line
