@@ -57,7 +57,7 @@ def study_result(
     Raises ValueError if ``designs`` is not the sample of ``kind``, ``n`` and ``seed``.
     """
     expected = sample(kind, lb, ub, n, seed)
-    if expected.shape != designs.shape or not np.allclose(expected, designs, rtol=0, atol=0):
+    if not np.array_equal(expected, designs):
         raise ValueError("the stored designs are not the study's sample")
     if kind == "sensitivity":
         from analysis.sensitivity import recommend, sobol_analysis, to_json

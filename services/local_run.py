@@ -32,7 +32,6 @@ class LocalRun:
     spec: dict
     generations: list[dict] = field(default_factory=list)
     message: str | None = None
-    database_url: str = ""
 
 
 def generation_rows(session: Session, job_id: str) -> list[dict]:
@@ -114,18 +113,10 @@ def run_local_job(
         result = dict(job.result or {})
         run = LocalRun(
             job_id, status, result, dict(job.context), dict(job.spec),
-            generation_rows(s, job_id), job.error_message, settings.database_url,
+            generation_rows(s, job_id), job.error_message,
         )  # fmt: skip
     result.setdefault("status", status)
     result.setdefault("wall_s", time.perf_counter() - t0)
     result["job_id"] = job_id
     db.dispose()
     return run
-
-
-def run_job(
-    spec: JobSpec, settings: Settings, on_generation: Callable[[str, dict], None] | None = None
-) -> LocalRun:
-    """:func:`create_local_job` then :func:`run_local_job`."""
-    db, job_id = create_local_job(spec, settings)
-    return run_local_job(db, job_id, settings, on_generation)

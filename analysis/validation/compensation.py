@@ -95,13 +95,12 @@ def unchanged_error(tire_text: str, modified: dict, omc_table: list[dict]) -> tu
     """Err [%] of the unchanged tire on the modified vehicle against the baseline targets,
     with the job's ranges and weights (from the result's ``omc_table``), and its OMC."""
     import sim
+    from services.objective import criterion_errors
     from services.spec import vehicle_parameters
 
     names = [r["omc"] for r in omc_table]
     ev = sim.evaluate(parse_tir(tire_text).to_batch(), vehicle=vehicle_parameters(modified),
                       maneuvers=list(COMPENSATION_MANEUVERS), omc=names)  # fmt: skip
-    values = ev.omc[0]
-    err = 0.0
-    for r, v in zip(omc_table, values, strict=True):
-        err += abs((v - r["target"]) / r["range"]) * r["weight"] * 100.0
-    return float(err), dict(zip(names, (float(v) for v in values), strict=True))
+    job_objective = {k: [r[k[:-1]] for r in omc_table] for k in ("targets", "weights", "ranges")}
+    err = float(criterion_errors(job_objective, ev.omc)[0].sum())
+    return err, dict(zip(names, (float(v) for v in ev.omc[0]), strict=True))

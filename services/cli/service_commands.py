@@ -147,7 +147,7 @@ def run_console():
 
 
 def run_spec_locally(spec, out: Path, database_url: str | None, workers: int | None, quiet: bool):
-    """Run ``spec`` to its end (:func:`services.local_run.run_job`) with a progress bar;
+    """Run ``spec`` to its end (:mod:`services.local_run`) with a progress bar;
     write ``result.json``, ``result.tir`` and ``convergence.png`` to ``out``; exit ≠ 0
     with a one-line message unless the job COMPLETED."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
