@@ -20,7 +20,7 @@ from fastapi.routing import APIRoute
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from api.limits import BodySizeLimit
-from api.routes import catalog, health, jobs, metrics, reports, simulations, tires
+from api.routes import catalog, health, jobs, metrics, reports, simulations, tires, ui
 from services.config import Settings, get_settings
 from services.db.engine import Database
 from services.spec import SpecError
@@ -81,7 +81,8 @@ def create_app(settings: Settings | None = None, *, run_coordinator: bool | None
             "Virtual tire design: submit target objective maneuver criteria (OMC) and CV "
             "bounds; a GA finds tire characteristic values whose simulated driving behaviour "
             "hits them. Units SI; tire axes ISO-W, vehicle ISO 8855. Every endpoint but "
-            "/healthz and /readyz needs `Authorization: Bearer <api key>`."
+            "/healthz and /readyz needs `Authorization: Bearer <api key>`. The web dashboard "
+            "at /ui is built on these endpoints only."
         ),
         lifespan=lifespan,
         generate_unique_id_function=_operation_id,
@@ -93,6 +94,7 @@ def create_app(settings: Settings | None = None, *, run_coordinator: bool | None
                 route.summary = _operation_id(route).replace("_", " ").capitalize()
         app.include_router(module.router)
     app.include_router(metrics.router)  # GET /metrics (Prometheus, not in the schema)
+    app.include_router(ui.router)  # GET / -> /ui, the dashboard (not in the schema)
 
     @app.exception_handler(SpecError)
     async def _spec_error(_request: Request, exc: SpecError):

@@ -32,6 +32,7 @@ class JobSummary(BaseModel):
     version: int
     evaluations: int
     generations: int = Field(description="Generations told so far")
+    max_generations: int = Field(description="Generation cap of the job (its progress scale)")
     best_error: float | None = Field(description="Best Err so far [%]")
     created_at: datetime
     started_at: datetime | None
@@ -149,6 +150,58 @@ class CVEntry(BaseModel):
     group: str
     description: str
     default_bounds: list[float]
+    physical_bounds: list[float | None] = Field(
+        description="Bounds a design variable may not leave (null: unbounded on that side)"
+    )
+
+
+class SettingEntry(BaseModel):
+    name: str
+    type: str = Field(description="JSON type: integer, number, boolean or string")
+    default: Any
+    minimum: float | None = Field(default=None, description="Inclusive lower limit")
+    maximum: float | None = Field(default=None, description="Inclusive upper limit")
+    exclusive_minimum: float | None = None
+    exclusive_maximum: float | None = None
+    choices: list[Any] | None = Field(default=None, description="Allowed values (strings)")
+    description: str
+
+
+class OptimizerEntry(BaseModel):
+    strategy: str
+    title: str
+    settings: list[SettingEntry]
+
+
+class BestOut(BaseModel):
+    individual: IndividualOut | None = Field(description="Lowest Err so far (null: none yet)")
+    omc_table: list[OMCRow]
+
+
+class TireCurvesOut(BaseModel):
+    """Pure-slip curves (γ = 0, ISO-W) at each load; ``fy``/``fx``/``mz`` one row per load."""
+
+    loads: list[float] = Field(description="Vertical loads [N]")
+    alpha: list[float | None] = Field(description="Slip angles [rad]")
+    alpha_deg: list[float | None] = Field(description="The same slip angles [deg]")
+    kappa: list[float | None] = Field(description="Slip ratios [-]")
+    fy: list[list[float | None]] = Field(description="Lateral force F_y(α) [N]")
+    fx: list[list[float | None]] = Field(description="Longitudinal force F_x(κ) [N]")
+    mz: list[list[float | None]] = Field(description="Aligning torque M_z(α) [N m]")
+
+
+class RampSteerCurveOut(BaseModel):
+    """Rising branch of the ramp steer (ISO 8855), resampled in a_y."""
+
+    ay: list[float | None] = Field(description="Lateral acceleration [m/s²]")
+    beta: list[float | None] = Field(description="Side-slip angle β [rad]")
+    delta_h: list[float | None] = Field(description="Steering-wheel angle δ_H [rad]")
+
+
+class JobCurvesOut(BaseModel):
+    individual_id: int | None = Field(description="The best individual the curves are of")
+    tires: dict[str, TireCurvesOut] = Field(description="base, target (if any), best (if any)")
+    ramp_steer: dict[str, RampSteerCurveOut]
 
 
 class OMCEntry(BaseModel):

@@ -68,6 +68,8 @@ This machine: 2 vCPUs (AMD EPYC, KVM), Debian, Python 3.11; ramp + step, populat
     local (SQLite)                36 / 56  1.53 (1.52-1.54)  1.55 (1.54-1.56)  2.0 / 3.3   0.7 / 1.5
     celery (PostgreSQL, Redis)    36 / 62  1.72 (1.33-1.77)  1.78 (1.36-1.80)  3.8 / 6.5   1.9 / 3.9
     local again (--repeat 2)      35 / 63  1.79 (1.73-1.84)  1.80 (1.74-1.86)  2.1 / 3.1   0.8 / 1.4
+    after the cheaper CV -> MF translation (2026-12-13, --repeat 3, local only):
+    local (SQLite)                36 / 58  1.64 (1.60-1.83)  1.65 (1.61-1.88)  2.1 / 3.5   0.8 / 1.6
 
 Findings:
 
@@ -86,6 +88,13 @@ Findings:
   coordinator slept ``poll_s`` between passes — workers now announce stored batches on a Redis
   channel and the coordinator wakes at once (``CeleryExecutor.wait``).
 * The imbalance of the two 60-individual batches adds 2-8 % per generation on top.
+* The CV -> MF translation had a fixed cost per batch that made a batch of 120 cheaper than
+  two of 60 (0.09 s for 1 tire, 0.26 s for 60, 0.36 s for 120): its root finders iterated
+  to round-off through central-difference noise, ``solve_phi`` could wander off its root at
+  round-off level, and the trail fixed point always ran 6 passes. Now 0.05 / 0.15 / 0.23 s
+  (``sim/tire/shape.py``, ``sim/tire/cv_aligning.py``). The speed-up did not move with it:
+  the single-process runs alone vary by 20 % between rounds (21-26 s for the same 840
+  evaluations), and with both vCPUs busy each simulation is 0-18 % slower than alone.
 
 Run: ``.venv/bin/python benchmarks/bench_scale.py [--generations 6] [--repeat 1]
 [--procs 1,2] [--executors local,celery] [--maneuvers ramp_step|default] [--poll-s S]

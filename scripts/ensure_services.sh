@@ -3,6 +3,8 @@
 #   * Redis      — /usr/bin/redis-server            (Debian package redis-server)
 #   * PostgreSQL — /usr/lib/postgresql/<v>/bin/{initdb,pg_ctl,postgres}
 #                                                    (Debian package postgresql-15 / postgresql)
+#   * Chromium   — /usr/bin/chromium, /usr/bin/chromedriver (Debian packages chromium,
+#                  chromium-driver) for the dashboard's browser tests (tests/ui/)
 # Installs what is missing with apt-get (non-interactive; `apt-get update` only then).
 # Idempotent, and a no-op taking milliseconds when everything is present.
 #
@@ -13,6 +15,8 @@
 set -euo pipefail
 
 REDIS_SERVER=/usr/bin/redis-server
+CHROMIUM=/usr/bin/chromium
+CHROMEDRIVER=/usr/bin/chromedriver
 
 have_postgres() {
     local bin
@@ -27,6 +31,8 @@ have_postgres() {
 missing=()
 [ -x "$REDIS_SERVER" ] || missing+=(redis-server)
 have_postgres || missing+=(postgresql)
+[ -x "$CHROMIUM" ] || missing+=(chromium)
+[ -x "$CHROMEDRIVER" ] || missing+=(chromium-driver)
 # psql (package postgresql-client-*) comes with the server package; runuser is util-linux.
 
 if [ ${#missing[@]} -eq 0 ]; then
@@ -69,6 +75,7 @@ fi
 apt-get "${apt_opts[@]}" install -y -qq --no-install-recommends "${packages[@]}"
 
 [ -x "$REDIS_SERVER" ] || { echo "ensure_services: $REDIS_SERVER still missing" >&2; exit 1; }
+[ -x "$CHROMIUM" ] || { echo "ensure_services: $CHROMIUM still missing" >&2; exit 1; }
 have_postgres || {
     echo "ensure_services: initdb/pg_ctl/postgres still missing in /usr/lib/postgresql/*/bin" >&2
     exit 1

@@ -255,7 +255,7 @@ def _failure(run: ManeuverRun, rows: tuple[int, int]) -> str:
     return "; ".join(why)
 
 
-def _rising(ay: np.ndarray, y: np.ndarray, keep: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def rising_branch(ay: np.ndarray, y: np.ndarray, keep: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The rising part of ``y(a_y)`` up to the a_y maximum, strictly increasing in a_y."""
     ok = keep & np.isfinite(ay) & np.isfinite(y)
     x, v = ay[ok], y[ok]
@@ -281,14 +281,14 @@ def _ramp_curves(run: ManeuverRun, rows: tuple[int, int], out: _Collector) -> No
     tops = []
     for b in rows:
         ay, dh = s["ay"][b], s["delta_h"][b]
-        full = _rising(ay, dh, after)
+        full = rising_branch(ay, dh, after)
         tops.append(float(full[0][-1]) if full[0].size else math.nan)
         for c in ("delta_h", "beta", "roll"):
-            curves[c].append(_rising(ay, s[c][b], after))
+            curves[c].append(rising_branch(ay, s[c][b], after))
         gain = np.full(dh.shape, np.nan)
         big = np.abs(dh) >= YAW_GAIN_MIN_DELTA_H
         np.divide(s["r"][b], dh, out=gain, where=big)
-        curves["yaw_gain"].append(_rising(ay, gain, after & big))
+        curves["yaw_gain"].append(rising_branch(ay, gain, after & big))
     hi = RAMP_AY_TOP_FRACTION * min(tops) if all(np.isfinite(tops)) else math.nan
     for c, key in zip(_RAMP_CURVES, keys, strict=True):
         pairs = curves[c]

@@ -1,12 +1,15 @@
-"""``/v1/catalog/cvs|omc|maneuvers``: the catalogues the job spec is validated against."""
+"""``/v1/catalog/cvs|omc|maneuvers|optimizers``: the catalogues the job spec is validated
+against."""
 
 from __future__ import annotations
+
+import math
 
 from fastapi import APIRouter
 
 from api.deps import CurrentUser
 from api.responses import UNAUTHORIZED
-from api.schemas import CVEntry, ManeuverEntry, OMCEntry
+from api.schemas import CVEntry, ManeuverEntry, OMCEntry, OptimizerEntry, SettingEntry
 
 router = APIRouter(prefix="/v1/catalog", tags=["catalog"], responses=UNAUTHORIZED)
 
@@ -24,9 +27,14 @@ def list_cvs_route(user: CurrentUser):
             group=c.group,
             description=c.description,
             default_bounds=[c.lb, c.ub],
+            physical_bounds=[_finite(c.physical_lb), _finite(c.physical_ub)],
         )
         for c in CATALOGUE
     ]
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
 
 
 @router.get("/omc", response_model=list[OMCEntry])
@@ -58,3 +66,44 @@ def list_maneuvers_route(user: CurrentUser):
         )
         for n, cls in MANEUVERS.items()
     ]
+
+
+#: Optimizer strategies of ``optimizer.strategy`` with their settings models and titles.
+def _optimizers() -> list[tuple[str, str, type]]:
+    from ga.cmaes import CMAESSettings
+    from ga.differential_evolution import DESettings
+    from ga.settings import GASettings
+
+    return [
+        ("ga", "Genetic algorithm (the method's: 16-bit coding, 4-point crossover)", GASettings),
+        ("cmaes", "CMA-ES (Hansen)", CMAESSettings),
+        ("de", "Differential evolution", DESettings),
+    ]
+
+
+def _setting(name: str, prop: dict, default) -> SettingEntry:
+    kind = prop.get("type")
+    if kind is None:  # Optional[...] fields: anyOf [{type}, {type: null}]
+        kinds = [a.get("type") for a in prop.get("anyOf", []) if a.get("type") != "null"]
+        kind = kinds[0] if kinds else "string"
+        limits = next((a for a in prop.get("anyOf", []) if a.get("type") == kind), {})
+    else:
+        limits = prop
+    return SettingEntry(
+        name=name, type=kind, default=default, minimum=limits.get("minimum"),
+        maximum=limits.get("maximum"), exclusive_minimum=limits.get("exclusiveMinimum"),
+        exclusive_maximum=limits.get("exclusiveMaximum"), choices=limits.get("enum"),
+        description=prop.get("description", ""),
+    )  # fmt: skip
+
+
+@router.get("/optimizers", response_model=list[OptimizerEntry])
+def list_optimizers_route(user: CurrentUser):
+    """Every optimizer strategy with its settings: type, default (the method's), limits."""
+    out = []
+    for strategy, title, model in _optimizers():
+        schema = model.model_json_schema()
+        defaults = model().model_dump(mode="json")
+        settings = [_setting(n, p, defaults.get(n)) for n, p in schema["properties"].items()]
+        out.append(OptimizerEntry(strategy=strategy, title=title, settings=settings))
+    return out

@@ -1,9 +1,12 @@
 """``/v1/jobs``: create, list, read (ETag), cancel, generations, individuals, events, stream,
-result and result ``.tir``. Every query is filtered by the caller (another user's job is 404)."""
+best so far, its curves, result and result ``.tir``. Every query is filtered by the caller
+(another user's job is 404)."""
 
 from __future__ import annotations
 
 import asyncio
+import threading
+from collections import OrderedDict
 from collections.abc import AsyncIterator
 from typing import Annotated
 
@@ -23,13 +26,16 @@ from api.responses import (
     not_found,
 )
 from api.schemas import (
+    BestOut,
     EventOut,
     GenerationOut,
     IndividualOut,
+    JobCurvesOut,
     JobOut,
     JobSummary,
     ResultOut,
 )
+from ga.stopping import StopSettings
 from services.db.events import events_after
 from services.db.models import Generation, Individual, Job
 from services.jobs import QuotaError, cancel_job, create_job, get_job, list_jobs
@@ -42,6 +48,16 @@ router = APIRouter(prefix="/v1/jobs", tags=["jobs"], responses=UNAUTHORIZED)
 NOT_FOUND = not_found("job")
 
 
+def _max_generations(spec: dict) -> int:
+    """The job's generation cap: its optimizer's ``max_generations`` (default 100); 1 for a
+    study (one generation of sample designs)."""
+    if spec.get("kind", "optimize") != "optimize":
+        return 1
+    settings = (spec.get("optimizer") or {}).get("settings") or {}
+    default = StopSettings.model_fields["max_generations"].default
+    return int(settings.get("max_generations", default))
+
+
 def _summary_fields(s, job: Job) -> dict:
     gens, best = s.execute(
         select(func.count(Generation.id), func.min(Generation.best_error)).where(
@@ -51,6 +67,7 @@ def _summary_fields(s, job: Job) -> dict:
     return {
         "id": job.id, "name": job.name, "status": job.status, "seed": job.seed,
         "version": job.version, "evaluations": job.evaluations, "generations": int(gens or 0),
+        "max_generations": _max_generations(job.spec or {}),
         "best_error": best, "created_at": job.created_at, "started_at": job.started_at,
         "finished_at": job.finished_at,
     }  # fmt: skip
@@ -249,6 +266,51 @@ async def stream_job_route(
             if await request.is_disconnected():
                 return
             await asyncio.sleep(0.25)
+
+
+@router.get("/{job_id}/best", response_model=BestOut, responses=NOT_FOUND)
+def get_best_route(job_id: str, user: CurrentUser, s: SessionDep):
+    """The evaluated individual with the lowest Err so far and its OMC table (target, value,
+    error term [%]); ``individual`` is null before the first result (and for studies)."""
+    from services.live import best_individual, live_omc_table
+
+    job = _owned(s, user, job_id)
+    ind = best_individual(s, job)
+    return BestOut(
+        individual=None if ind is None else IndividualOut.model_validate(ind, from_attributes=True),
+        omc_table=live_omc_table(job, ind),
+    )
+
+
+_CURVES: OrderedDict[tuple[str, int | None], JobCurvesOut] = OrderedDict()
+_CURVES_SIZE = 32
+_CURVES_LOCK = threading.Lock()
+
+
+@router.get("/{job_id}/curves", response_model=JobCurvesOut, responses=NOT_FOUND)
+def get_curves_route(job_id: str, user: CurrentUser, db: DatabaseDep):
+    """Tire curves F_y(α), F_x(κ), M_z(α) (pure slip, γ = 0, ISO-W) and the ramp-steer β(a_y),
+    δ_H(a_y) (ISO 8855) of the base tire, the target tire (if the job has one) and the best
+    tire so far, on the job's vehicle. Computed once per best individual (a few tenths of a
+    second) and kept in memory."""
+    from services.live import best_individual, job_curves
+
+    with db.transaction() as s:  # read, then simulate outside the transaction (SQLite lock)
+        job = _owned(s, user, job_id)
+        ind = best_individual(s, job)
+        key = (job.id, None if ind is None else ind.id)
+        context = dict(job.context or {})
+        best_cvs = None if ind is None else dict(ind.cvs)
+    with _CURVES_LOCK:
+        hit = _CURVES.get(key)
+    if hit is not None:
+        return hit
+    out = JobCurvesOut(individual_id=key[1], **job_curves(context, best_cvs))
+    with _CURVES_LOCK:
+        _CURVES[key] = out
+        while len(_CURVES) > _CURVES_SIZE:
+            _CURVES.popitem(last=False)
+    return out
 
 
 def _finished(s, user, job_id: str) -> Job:

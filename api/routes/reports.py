@@ -15,7 +15,7 @@ from collections import OrderedDict
 from fastapi import APIRouter, HTTPException
 from fastapi.responses import HTMLResponse, JSONResponse
 
-from api.deps import CurrentUser, SessionDep
+from api.deps import CurrentUser, DatabaseDep
 from api.responses import UNAUTHORIZED, conflict, json_content, not_found
 from api.routes.jobs import _finished
 from services.local_run import generation_rows
@@ -29,19 +29,23 @@ _LOCK = threading.Lock()
 _ERRORS = {**not_found("job"), **conflict("Not finished or no best individual")}
 
 
-def _report(s, user, job_id: str) -> JobReport:
-    job = _finished(s, user, job_id)
-    if not job.result.get("cvs"):
-        raise HTTPException(409, f"job '{job_id}' has no best individual")
-    key = (job.id, int(job.version))
-    with _LOCK:
-        hit = _CACHE.get(key)
-    if hit is not None:
-        return hit
-    report = build_job_report(
-        spec=dict(job.spec), context=dict(job.context), result=dict(job.result),
-        generations=generation_rows(s, job.id), title=job.name or f"job {job.id}",
-    )  # fmt: skip
+def _report(db, user, job_id: str) -> JobReport:
+    """The (cached) report; the job is read in a short transaction and the report built
+    after it (building simulates for seconds: no database lock is held meanwhile)."""
+    with db.transaction() as s:
+        job = _finished(s, user, job_id)
+        if not job.result.get("cvs"):
+            raise HTTPException(409, f"job '{job_id}' has no best individual")
+        key = (job.id, int(job.version))
+        with _LOCK:
+            hit = _CACHE.get(key)
+        if hit is not None:
+            return hit
+        inputs = {
+            "spec": dict(job.spec), "context": dict(job.context), "result": dict(job.result),
+            "generations": generation_rows(s, job.id), "title": job.name or f"job {job.id}",
+        }  # fmt: skip
+    report = build_job_report(**inputs)
     with _LOCK:
         _CACHE[key] = report
         while len(_CACHE) > _CACHE_SIZE:
@@ -54,12 +58,12 @@ def _report(s, user, job_id: str) -> JobReport:
     response_class=HTMLResponse,
     responses=json_content({**UNAUTHORIZED, **_ERRORS}),
 )
-def get_report_route(job_id: str, user: CurrentUser, s: SessionDep):
+def get_report_route(job_id: str, user: CurrentUser, db: DatabaseDep):
     """The job's report as one self-contained HTML page (images embedded)."""
-    return HTMLResponse(_report(s, user, job_id).html)
+    return HTMLResponse(_report(db, user, job_id).html)
 
 
 @router.get("/{job_id}/report.json", responses=_ERRORS)
-def get_report_data_route(job_id: str, user: CurrentUser, s: SessionDep) -> JSONResponse:
+def get_report_data_route(job_id: str, user: CurrentUser, db: DatabaseDep) -> JSONResponse:
     """The data behind the report (SI values; the same numbers as the HTML tables)."""
-    return JSONResponse(json_safe(_report(s, user, job_id).data))
+    return JSONResponse(json_safe(_report(db, user, job_id).data))

@@ -1,4 +1,4 @@
-"""``/v1/tires``: upload a ``.tir``, list, read, and its characteristic values."""
+"""``/v1/tires``: upload a ``.tir``, list, read, its characteristic values and its curves."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ import math
 import numpy as np
 from fastapi import APIRouter, HTTPException
 
-from api.deps import CurrentUser, SessionDep
+from api.deps import CurrentUser, DatabaseDep, SessionDep
 from api.responses import TOO_LARGE, UNAUTHORIZED, not_found
-from api.schemas import CVValue, TireOut, TireSummary, TireUpload
+from api.schemas import CVValue, TireCurvesOut, TireOut, TireSummary, TireUpload
 from services.tires import create_tire, get_tire, list_tires
 
 router = APIRouter(prefix="/v1/tires", tags=["tires"], responses=UNAUTHORIZED)
@@ -59,3 +59,14 @@ def get_tire_cvs_route(tire_id: str, user: CurrentUser, s: SessionDep):
         CVValue(name=n, value=float(v) if math.isfinite(v) else None, unit=get_cv(n).unit)
         for n, v in zip(names, values, strict=True)
     ]
+
+
+@router.get("/{tire_id}/curves", response_model=TireCurvesOut, responses=NOT_FOUND)
+def get_tire_curves_route(tire_id: str, user: CurrentUser, db: DatabaseDep):
+    """Pure-slip F_y(α), F_x(κ), M_z(α) at F_z0 and 0.5 F_z0 (γ = 0, ISO-W, SI units)."""
+    from services.live import tire_curves
+    from sim.tire.parameters import MFParameterBatch
+
+    with db.transaction() as s:
+        params = dict(_owned(s, user, tire_id).parameters)
+    return TireCurvesOut.model_validate(tire_curves(MFParameterBatch.from_dict(params)))

@@ -251,6 +251,21 @@ def _take(m: SimpleNamespace, idx: np.ndarray) -> SimpleNamespace:
     return SimpleNamespace(**out)
 
 
+#: Iteration cap of the (Dt, Et, SHt) fixed point in :meth:`_TrailProblem.closed`.
+_FIXED_POINT_MAXITER = 6
+#: Bracket width [rad] to which the SHt root is refined. Its residual is a central difference
+#: whose round-off moves the root by about 1e-11 rad, so a narrower bracket only costs
+#: iterations; 1e-13 stays far below the read-back tolerance of alpha_trail_max_nom
+#: (VERIFY_RTOL x 0.1 x its range, about 7e-10 rad).
+_SHT_XTOL = 1e-13
+#: Bracket width of the root in log(Bt) (relative in Bt). The Mz-peak condition is a central
+#: difference too (round-off about 1e-10 of its scale); 1e-12 is below what it resolves.
+_LOG_BT_XTOL = 1e-12
+#: The fixed point has settled when no SHt moved by more than this [rad] in one pass (its
+#: coupling is third order in Bt SHt: after two passes the change is at the noise level).
+_SHT_SETTLED = 1e-10
+
+
 class _TrailProblem:
     """Targets and the trail-independent part of Mz for the trail-shape solve.
 
@@ -301,7 +316,7 @@ class _TrailProblem:
         P = Q = np.zeros_like(Dt)
         ok = np.ones(Dt.shape, dtype=bool)
         win = np.clip(0.3 / np.maximum(Bt, 1e-12), 1e-4, 0.05)
-        for _ in range(6):
+        for it in range(_FIXED_POINT_MAXITER):
             P, Q, ok = self._curvature(Bt, Ct, SHt, Dt)
             m.Pt, m.Qt, m.Dt = P, Q, Dt
 
@@ -309,14 +324,18 @@ class _TrailProblem:
                 m.SHt = sh
                 return _trail_slope(m, self.a_tmax)
 
-            SHt, ok_s = bracketed_root(slope_of, SHt - win, SHt + win)
+            prev = SHt
+            SHt, ok_s = bracketed_root(slope_of, SHt - win, SHt + win, xtol=_SHT_XTOL)
             ok &= ok_s
             SHt = np.where(ok_s, SHt, -self.a_tmax)
             m.SHt = SHt
+            settled = it > 0 and bool(np.all(~ok_s | (np.abs(SHt - prev) <= _SHT_SETTLED)))
             win = np.minimum(win, 1e-3)
             E0 = np.minimum(P + Q * (2 / np.pi) * np.arctan(Bt * Ct * SHt), 1.0)
             T0 = np.cos(Ct * np.arctan(phi(Bt * SHt, E0)))
             Dt = self.t0 / (T0 * self.ca0 * m.LFZO)
+            if settled:
+                break
         P, Q, ok2 = self._curvature(Bt, Ct, SHt, Dt)
         ok &= ok2 & np.isfinite(Dt) & np.isfinite(P) & np.isfinite(Q)
         return Dt, P, Q, SHt, ok
@@ -384,7 +403,7 @@ def inv_aligning(
     prob = _TrailProblem(m, t["trail_nom"], z_pos, z_neg, m_pos, a_tm)
     b = np.shape(z_pos)[0]
     grid = np.broadcast_to(_LOG_BT_GRID, (b, _LOG_BT_GRID.size))
-    log_bt, okb = grid_root(lambda x: prob.slope(x, Ct), grid)
+    log_bt, okb = grid_root(lambda x: prob.slope(x, Ct), grid, xtol=_LOG_BT_XTOL)
     feas.fail(active & ~okb, lambda i: (
         "aligning-torque shape not realisable with Bt > 0, Et <= 1: trail_nom="
         f"{fmt(t['trail_nom'][i])}, alpha_mz_zero_nom={fmt(t['alpha_mz_zero_nom'][i])}, "

@@ -63,11 +63,14 @@ def grid_root(
     h: Callable[[np.ndarray], np.ndarray],
     grid: np.ndarray,
     refine: Callable[[_F], _F] | None = None,
+    *,
+    xtol: float = 1e-15,
 ) -> tuple[_F, _F]:
     """First sign change of ``h`` along the last axis of ``grid`` (B, N), refined by Illinois.
 
-    ``h`` maps an array of shape (B, N) or (B,) to the same shape. Returns
-    ``(root, ok)`` of shape (B,).
+    ``h`` maps an array of shape (B, N) or (B,) to the same shape; the bracket is
+    refined to the absolute width ``xtol`` (see :func:`sim.tire.shape.bracketed_root`).
+    Returns ``(root, ok)`` of shape (B,).
     """
     hg = h(grid)
     fin = np.isfinite(hg)
@@ -78,7 +81,7 @@ def grid_root(
     lo = np.where(has, grid[r, k], 0.0)
     hi = np.where(has, grid[r, k + 1], 1.0)
     f1 = refine if refine is not None else h
-    x, ok = bracketed_root(f1, lo, hi, f_lo=np.where(has, hg[r, k], 1.0),
+    x, ok = bracketed_root(f1, lo, hi, xtol=xtol, f_lo=np.where(has, hg[r, k], 1.0),
                            f_hi=np.where(has, hg[r, k + 1], -1.0))  # fmt: skip
     ok = ok & has
     return np.where(ok, x, np.nan), ok

@@ -40,6 +40,8 @@ ArrayLike = np.ndarray | float
 
 #: Largest |phi| handled by :func:`solve_phi` for ``E = 1`` (``tan`` of it must stay finite).
 _HALF_PI = 0.5 * np.pi
+#: Machine epsilon of float64.
+_EPS = float(np.finfo(float).eps)
 
 
 def _arr(x: ArrayLike) -> np.ndarray:
@@ -133,38 +135,52 @@ def bracketed_root(
     return x, ok
 
 
-def solve_phi(target: ArrayLike, E: ArrayLike, *, maxiter: int = 80) -> np.ndarray:
+def solve_phi(target: ArrayLike, E: ArrayLike, *, maxiter: int = 60) -> np.ndarray:
     """Solve ``u (1 - E) + E atan(u) = target`` for ``u`` (``E <= 1``), elementwise.
 
     ``phi(u)`` is odd and strictly increasing for ``E <= 1``, so the root is
     unique. Bracket: ``[min, max](target, target/(1-E))`` for ``E < 1``; for
     ``E = 1`` the root is ``tan(target)`` (NaN if ``|target| >= pi/2``).
-    Safeguarded Newton, converged to ~1 ulp. NaN where ``E > 1``.
+
+    Safeguarded Newton from the better of two starts (the small-``u`` series
+    and the large-``u`` asymptote ``u = (target - E pi/2) / (1 - E)``). An
+    element stops once its residual is at round-off level (4 ulp of the
+    terms' magnitude) or its step is below 2 ulp; the bracket is only narrowed
+    by residuals above that level, so round-off cannot cut the root out of it.
+    NaN where ``E > 1``.
     """
     t, E = np.broadcast_arrays(_arr(target), _arr(E))
     s = np.where(t < 0, -1.0, 1.0)
     t = np.abs(t)
     one = E >= 1.0
+    c = 1.0 - E
     with np.errstate(divide="ignore", invalid="ignore"):
-        alt = np.where(one, t, t / (1.0 - E))
-    lo = np.minimum(t, alt)
-    hi = np.maximum(t, alt)
-    # starting point: the linear solution for small t, bracket-clipped
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u = np.clip(np.where(E < 0, t / np.abs(1.0 - E) ** (1.0 / 3.0), t), lo, hi)
-    for _ in range(maxiter):
-        fu = u * (1.0 - E) + E * np.arctan(u) - t
-        lo = np.where(fu < 0, u, lo)
-        hi = np.where(fu > 0, u, hi)
-        dfu = (1.0 - E) + E / (1.0 + u * u)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            un = u - fu / dfu
-        outside = ~np.isfinite(un) | (un <= lo) | (un >= hi)
-        un = np.where(outside, 0.5 * (lo + hi), un)
-        step = np.abs(un - u)
-        u = un
-        if np.all((step <= 2e-16 * np.maximum(u, 1.0)) | ~np.isfinite(u)):
-            break
+        alt = np.where(one, t, t / c)
+        lo = np.minimum(t, alt)
+        hi = np.maximum(t, alt)
+        small = np.where(E < 0, t / np.abs(c) ** (1.0 / 3.0), t)
+        large = (t - E * _HALF_PI) / c
+
+        def resid(u: np.ndarray) -> np.ndarray:
+            return u * c + E * np.arctan(u) - t
+
+        small = np.clip(small, lo, hi)
+        large = np.where(np.isfinite(large), np.clip(large, lo, hi), small)
+        u = np.where(np.abs(resid(large)) < np.abs(resid(small)), large, small)
+        done = one | (E > 1.0) | ~np.isfinite(u)
+        for _ in range(maxiter):
+            fu = resid(u)
+            tol = 4.0 * _EPS * (t + np.abs(E * np.arctan(u)) + np.abs(u * c))
+            done |= np.abs(fu) <= tol
+            if np.all(done):
+                break
+            lo = np.where(fu < -tol, u, lo)
+            hi = np.where(fu > tol, u, hi)
+            un = u - fu / (c + E / (1.0 + u * u))
+            outside = ~np.isfinite(un) | (un <= lo) | (un >= hi)
+            un = np.where(outside, 0.5 * (lo + hi), un)
+            done |= np.abs(un - u) <= 2.0 * _EPS * np.maximum(np.abs(u), 1.0)
+            u = np.where(done, u, un)
     exact_one = one & (t < _HALF_PI)
     u = np.where(exact_one, np.tan(np.where(exact_one, t, 0.0)), u)
     u = np.where((one & ~exact_one) | (E > 1.0), np.nan, u)

@@ -335,11 +335,22 @@ def test_cli_train_and_check(tmp_path):
     assert err.endswith("not a tireopt meta-model (KeyError)")
 
 
+def _run_in_process(*args: object) -> subprocess.CompletedProcess:
+    """The same command through typer's runner in this process (bad-input cases)."""
+    from tests.cli.test_analysis_cli import run_in_process
+
+    return run_in_process("metamodel", *args)
+
+
 def test_cli_one_line_errors(tmp_path):
     common = ["--tire", MF61_TIR, "--cvs", "ky_nom", "--omc", "ay_max", "--out", tmp_path]
+    assert "--kind" in _one_line_error(_run_in_process("train", *common, "--kind", "svm"))
+    assert "--folds" in _one_line_error(_run_in_process("train", *common, "--folds", 1))
+    assert "--cvs" in _one_line_error(_run_in_process("train", *common[:2], "--cvs", "nope",
+                                                      *common[4:]))  # fmt: skip
+    err = _one_line_error(
+        _run_in_process("check", "--model", tmp_path / "x.pkl", "--tire", MF61_TIR)
+    )
+    # one case through a real interpreter: the exit code and stderr of the installed command
     assert "--kind" in _one_line_error(_run("train", *common, "--kind", "svm"))
-    assert "--folds" in _one_line_error(_run("train", *common, "--folds", 1))
-    assert "--cvs" in _one_line_error(_run("train", *common[:2], "--cvs", "nope",
-                                           *common[4:]))  # fmt: skip
-    err = _one_line_error(_run("check", "--model", tmp_path / "x.pkl", "--tire", MF61_TIR))
     assert "--model: no such file" in err

@@ -1,5 +1,6 @@
 """Contains all the data models used in inputs/outputs"""
 
+from .best_out import BestOut
 from .cv_entry import CVEntry
 from .cv_value import CVValue
 from .design_variable import DesignVariable
@@ -11,6 +12,9 @@ from .health_status import HealthStatus
 from .http_validation_error import HTTPValidationError
 from .individual_out import IndividualOut
 from .individual_out_cvs import IndividualOutCvs
+from .job_curves_out import JobCurvesOut
+from .job_curves_out_ramp_steer import JobCurvesOutRampSteer
+from .job_curves_out_tires import JobCurvesOutTires
 from .job_out import JobOut
 from .job_out_spec import JobOutSpec
 from .job_spec import JobSpec
@@ -24,14 +28,17 @@ from .maneuver_ref import ManeuverRef
 from .maneuver_ref_settings import ManeuverRefSettings
 from .omc_entry import OMCEntry
 from .omc_row import OMCRow
+from .optimizer_entry import OptimizerEntry
 from .optimizer_spec import OptimizerSpec
 from .optimizer_spec_settings import OptimizerSpecSettings
 from .optimizer_spec_strategy import OptimizerSpecStrategy
+from .ramp_steer_curve_out import RampSteerCurveOut
 from .result_out import ResultOut
 from .result_out_analysis_type_0 import ResultOutAnalysisType0
 from .result_out_best_individual_type_0 import ResultOutBestIndividualType0
 from .result_out_cvs import ResultOutCvs
 from .result_out_mf_parameters import ResultOutMfParameters
+from .setting_entry import SettingEntry
 from .simulation_out import SimulationOut
 from .simulation_request import SimulationRequest
 from .simulation_request_vehicle_type_0 import SimulationRequestVehicleType0
@@ -39,6 +46,7 @@ from .study_spec import StudySpec
 from .target import Target
 from .targets_from_tire import TargetsFromTire
 from .targets_from_tire_weights_type_0 import TargetsFromTireWeightsType0
+from .tire_curves_out import TireCurvesOut
 from .tire_out import TireOut
 from .tire_out_parameters import TireOutParameters
 from .tire_ref import TireRef
@@ -48,6 +56,7 @@ from .validation_error import ValidationError
 from .validation_error_context import ValidationErrorContext
 
 __all__ = (
+    "BestOut",
     "CVEntry",
     "CVValue",
     "DesignVariable",
@@ -59,6 +68,9 @@ __all__ = (
     "HTTPValidationError",
     "IndividualOut",
     "IndividualOutCvs",
+    "JobCurvesOut",
+    "JobCurvesOutRampSteer",
+    "JobCurvesOutTires",
     "JobOut",
     "JobOutSpec",
     "JobSpec",
@@ -72,14 +84,17 @@ __all__ = (
     "ManeuverRefSettings",
     "OMCEntry",
     "OMCRow",
+    "OptimizerEntry",
     "OptimizerSpec",
     "OptimizerSpecSettings",
     "OptimizerSpecStrategy",
+    "RampSteerCurveOut",
     "ResultOut",
     "ResultOutAnalysisType0",
     "ResultOutBestIndividualType0",
     "ResultOutCvs",
     "ResultOutMfParameters",
+    "SettingEntry",
     "SimulationOut",
     "SimulationRequest",
     "SimulationRequestVehicleType0",
@@ -87,6 +102,7 @@ __all__ = (
     "Target",
     "TargetsFromTire",
     "TargetsFromTireWeightsType0",
+    "TireCurvesOut",
     "TireOut",
     "TireOutParameters",
     "TireRef",

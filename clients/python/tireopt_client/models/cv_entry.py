@@ -17,6 +17,7 @@ class CVEntry:
         description (str):
         group (str):
         name (str):
+        physical_bounds (list[float | None]): Bounds a design variable may not leave (null: unbounded on that side)
         symbol (str):
         unit (str):
     """
@@ -25,6 +26,7 @@ class CVEntry:
     description: str
     group: str
     name: str
+    physical_bounds: list[float | None]
     symbol: str
     unit: str
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
@@ -38,6 +40,12 @@ class CVEntry:
 
         name = self.name
 
+        physical_bounds = []
+        for physical_bounds_item_data in self.physical_bounds:
+            physical_bounds_item: float | None
+            physical_bounds_item = physical_bounds_item_data
+            physical_bounds.append(physical_bounds_item)
+
         symbol = self.symbol
 
         unit = self.unit
@@ -50,6 +58,7 @@ class CVEntry:
                 "description": description,
                 "group": group,
                 "name": name,
+                "physical_bounds": physical_bounds,
                 "symbol": symbol,
                 "unit": unit,
             }
@@ -68,6 +77,19 @@ class CVEntry:
 
         name = d.pop("name")
 
+        physical_bounds = []
+        _physical_bounds = d.pop("physical_bounds")
+        for physical_bounds_item_data in _physical_bounds:
+
+            def _parse_physical_bounds_item(data: object) -> float | None:
+                if data is None:
+                    return data
+                return cast(float | None, data)
+
+            physical_bounds_item = _parse_physical_bounds_item(physical_bounds_item_data)
+
+            physical_bounds.append(physical_bounds_item)
+
         symbol = d.pop("symbol")
 
         unit = d.pop("unit")
@@ -77,6 +99,7 @@ class CVEntry:
             description=description,
             group=group,
             name=name,
+            physical_bounds=physical_bounds,
             symbol=symbol,
             unit=unit,
         )

@@ -28,6 +28,7 @@ class JobOut:
         finished_at (datetime.datetime | None):
         generations (int): Generations told so far
         id (str):
+        max_generations (int): Generation cap of the job (its progress scale)
         name (None | str):
         omc (list[str]): OMC names of the objective, in order
         seed (int):
@@ -45,6 +46,7 @@ class JobOut:
     finished_at: datetime.datetime | None
     generations: int
     id: str
+    max_generations: int
     name: None | str
     omc: list[str]
     seed: int
@@ -77,6 +79,8 @@ class JobOut:
 
         id = self.id
 
+        max_generations = self.max_generations
+
         name: None | str
         name = self.name
 
@@ -108,6 +112,7 @@ class JobOut:
                 "finished_at": finished_at,
                 "generations": generations,
                 "id": id,
+                "max_generations": max_generations,
                 "name": name,
                 "omc": omc,
                 "seed": seed,
@@ -165,6 +170,8 @@ class JobOut:
 
         id = d.pop("id")
 
+        max_generations = d.pop("max_generations")
+
         def _parse_name(data: object) -> None | str:
             if data is None:
                 return data
@@ -206,6 +213,7 @@ class JobOut:
             finished_at=finished_at,
             generations=generations,
             id=id,
+            max_generations=max_generations,
             name=name,
             omc=omc,
             seed=seed,

@@ -22,6 +22,7 @@ class JobSummary:
         finished_at (datetime.datetime | None):
         generations (int): Generations told so far
         id (str):
+        max_generations (int): Generation cap of the job (its progress scale)
         name (None | str):
         seed (int):
         started_at (datetime.datetime | None):
@@ -35,6 +36,7 @@ class JobSummary:
     finished_at: datetime.datetime | None
     generations: int
     id: str
+    max_generations: int
     name: None | str
     seed: int
     started_at: datetime.datetime | None
@@ -59,6 +61,8 @@ class JobSummary:
         generations = self.generations
 
         id = self.id
+
+        max_generations = self.max_generations
 
         name: None | str
         name = self.name
@@ -85,6 +89,7 @@ class JobSummary:
                 "finished_at": finished_at,
                 "generations": generations,
                 "id": id,
+                "max_generations": max_generations,
                 "name": name,
                 "seed": seed,
                 "started_at": started_at,
@@ -129,6 +134,8 @@ class JobSummary:
 
         id = d.pop("id")
 
+        max_generations = d.pop("max_generations")
+
         def _parse_name(data: object) -> None | str:
             if data is None:
                 return data
@@ -164,6 +171,7 @@ class JobSummary:
             finished_at=finished_at,
             generations=generations,
             id=id,
+            max_generations=max_generations,
             name=name,
             seed=seed,
             started_at=started_at,

@@ -1,0 +1,138 @@
+"""The live view of a job while it runs: its best individual so far, that individual's OMC
+table, and the curves the dashboard overlays (tire curves and the ramp steer).
+
+Everything here is read from what the database holds (the job's context, objective and
+individual rows) and is what the public endpoints ``GET /v1/jobs/{id}/best``,
+``/v1/jobs/{id}/curves`` and ``GET /v1/tires/{id}/curves`` return.
+
+Units are SI as everywhere in the API (N, N m, rad, m/s²); the slip angle of the tire curves
+is also given in degrees (``alpha_deg``), as it is plotted. Sign conventions: tire forces and
+slips ISO-W (as the Magic Formula evaluates them), vehicle signals ISO 8855 (a_y, β and δ_H
+positive in a left turn).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from services.db.models import Individual, Job
+from services.results import best_tire_parameters, omc_table
+from services.states import IndividualStatus
+from sim.tire.parameters import MFParameterBatch
+
+#: Slip angles [deg] of the tire curves (pure slip).
+CURVE_ALPHA_DEG = np.linspace(-15.0, 15.0, 61)
+#: Slip ratios [-] of the F_x(κ) curve (pure slip).
+CURVE_KAPPA = np.linspace(-0.3, 0.3, 61)
+#: Points of the ramp-steer overlay per tire (the rising branch, resampled in a_y).
+RAMP_POINTS = 60
+
+
+def best_individual(s: Session, job: Job) -> Individual | None:
+    """The job's evaluated individual with the lowest Err so far (lowest id on ties)."""
+    return s.scalars(
+        select(Individual)
+        .where(
+            Individual.job_id == job.id,
+            Individual.status == IndividualStatus.DONE,
+            Individual.error.is_not(None),
+        )
+        .order_by(Individual.error, Individual.id)
+        .limit(1)
+    ).first()
+
+
+def live_omc_table(job: Job, ind: Individual | None) -> list[dict]:
+    """The OMC table (target, value, error term [%]) of ``ind``; ``[]`` before the objective
+    knows its ranges (they are fixed by the first generation) or for a study."""
+    objective = job.objective or {}
+    if not objective.get("names") or objective.get("ranges") is None or ind is None:
+        return []
+    return omc_table(objective, ind.omc)
+
+
+def _finite(values: np.ndarray) -> list[float | None]:
+    return [float(v) if math.isfinite(v) else None for v in np.asarray(values, dtype=float)]
+
+
+def tire_curves(tire: MFParameterBatch, loads: tuple[float, ...] | None = None) -> dict:
+    """Pure-slip F_y(α), F_x(κ), M_z(α) of one tire at F_z0 and 0.5 F_z0 (γ = 0, ISO-W).
+
+    Returns ``{loads [N], alpha [rad], alpha_deg [deg], kappa [-], fy [N], fx [N],
+    mz [N m]}``; ``fy``/``fx``/``mz`` hold one list per load.
+    """
+    from analysis.tire_curves import pure_curves
+
+    if loads is None:
+        fz0 = float(tire["FNOMIN"][0])
+        loads = (fz0, 0.5 * fz0)
+    c = pure_curves(tire, loads, CURVE_ALPHA_DEG, CURVE_KAPPA)
+    return {
+        "loads": [float(x) for x in c.loads],
+        "alpha": _finite(c.alpha),
+        "alpha_deg": _finite(CURVE_ALPHA_DEG),
+        "kappa": _finite(c.kappa),
+        "fy": [_finite(row) for row in c.Fy],
+        "fx": [_finite(row) for row in c.Fx],
+        "mz": [_finite(row) for row in c.Mz],
+    }
+
+
+def ramp_steer_curve(tire: MFParameterBatch, vehicle, settings: Mapping | None = None) -> dict:
+    """β(a_y) and δ_H(a_y) of the ramp steer (rising branch up to a_y,max), ISO 8855.
+
+    ``{ay [m/s²], beta [rad], delta_h [rad]}`` on :data:`RAMP_POINTS` a_y values; empty lists
+    when the run failed before a rising branch of two points.
+    """
+    from analysis.validation.compare import rising_branch
+    from sim.maneuvers.runner import run_maneuvers
+
+    run = run_maneuvers(tire, vehicle, [("ramp_steer", dict(settings or {}))], signals="core")[
+        "ramp_steer"
+    ]
+    s = run.signals
+    after = run.t >= float(run.meta.get("t_event", 0.0)) - 1e-9
+    ay, beta = rising_branch(s["ay"][0], s["beta"][0], after)
+    _, dh = rising_branch(s["ay"][0], s["delta_h"][0], after)
+    out: dict[str, list] = {"ay": [], "beta": [], "delta_h": []}
+    if ay.size >= 2:
+        grid = np.linspace(float(ay[0]), float(ay[-1]), RAMP_POINTS)
+        out.update(ay=_finite(grid), beta=_finite(np.interp(grid, ay, beta)),
+                   delta_h=_finite(np.interp(grid, ay, dh)))  # fmt: skip
+    return out
+
+
+def job_tires(context: dict, best_cvs: Mapping[str, float] | None) -> dict[str, MFParameterBatch]:
+    """``{'base', 'target'?, 'best'?}``: the tires the job page compares."""
+    tires = {"base": MFParameterBatch.from_dict(context["base_tire"]["parameters"])}
+    if context.get("target_tire"):
+        tires["target"] = MFParameterBatch.from_dict(context["target_tire"]["parameters"])
+    if best_cvs is not None:
+        genome = [float(best_cvs[n]) for n in context["cv_names"]]
+        tires["best"] = MFParameterBatch.from_dict(best_tire_parameters(context, genome))
+    return tires
+
+
+def job_curves(context: dict, best_cvs: Mapping[str, float] | None) -> dict:
+    """Tire curves and ramp-steer overlay of the base, target (if any) and best tire.
+
+    Takes plain data (the job's context and the best individual's CVs), so the caller can
+    close its database transaction before these simulations run.
+    """
+    from sim.vehicle.parameters import VehicleParameters
+
+    vehicle = VehicleParameters.model_validate(context["vehicle"])
+    ramp = dict(dict(context.get("maneuvers") or []).get("ramp_steer") or {})
+    tires = job_tires(context, best_cvs)
+    ref = tires.get("target", tires["base"])
+    fz0 = float(ref["FNOMIN"][0])
+    loads = (fz0, 0.5 * fz0)
+    return {
+        "tires": {k: tire_curves(t, loads) for k, t in tires.items()},
+        "ramp_steer": {k: ramp_steer_curve(t, vehicle, ramp) for k, t in tires.items()},
+    }
