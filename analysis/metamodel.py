@@ -335,7 +335,7 @@ def _one_blas_thread() -> threadpool_limits:
     return threadpool_limits(limits=1, user_api="blas")
 
 
-def _quiet_fit(model: BaseEstimator, X: np.ndarray, y: np.ndarray) -> BaseEstimator:
+def quiet_fit(model: BaseEstimator, X: np.ndarray, y: np.ndarray) -> BaseEstimator:
     """Fit with scikit-learn's convergence warnings silenced: the gate, not the optimizer's
     convergence flag, judges a model (an under-trained network is *meant* to fail it)."""
     with warnings.catch_warnings(), _one_blas_thread():
@@ -747,7 +747,7 @@ def fit_metamodel(
         ok = np.isfinite(Y[:, j])
         if ok.sum() < 3:
             continue  # no model: nothing to learn from
-        models[name] = _quiet_fit(clone(template), X[ok], Y[ok, j])
+        models[name] = quiet_fit(clone(template), X[ok], Y[ok, j])
     verdicts = gate.verdicts(quality)
     for name in omc_names:
         if name not in models:

@@ -253,13 +253,19 @@ async def stream_job_route(
 ) -> AsyncIterator[ServerSentEvent]:
     """Server-Sent Events of the job's event log: ``id`` = seq, ``event`` = kind, ``data`` =
     payload (JSON). Resumes after ``Last-Event-ID`` (or ``?after=``); ends when the job ends."""
-    while True:
+
+    def read(after: int) -> tuple[list, str]:
         with db.transaction() as s:
-            events = events_after(s, job_id, cursor, 500)
-            status = s.get(Job, job_id).status
-        for e in events:
-            cursor = e.seq
-            yield ServerSentEvent(id=str(e.seq), event=e.kind, data=e.payload)
+            rows = events_after(s, job_id, after, 500)
+            return [(e.seq, e.kind, e.payload) for e in rows], s.get(Job, job_id).status
+
+    while True:
+        # in a worker thread: a blocking SQLite wait (busy timeout) on the event loop would
+        # stall every request, including the one holding the lock
+        events, status = await asyncio.to_thread(read, cursor)
+        for seq, kind, payload in events:
+            cursor = seq
+            yield ServerSentEvent(id=str(seq), event=kind, data=payload)
         if not events:
             if status in TERMINAL_JOB:
                 return

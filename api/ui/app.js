@@ -177,13 +177,20 @@ async function jobPage(id, signal) {
       h("p", { class: "muted" }, `id ${j.id} · seed ${j.seed} · ${j.generations} generations · ${j.evaluations} evaluations · best Err `,
         h("strong", { id: "best-error" }, j.best_error === null ? "–" : `${fmt(j.best_error, 4)} %`),
         j.error_message ? h("span", { class: "field-error" }, ` ${j.error_message}`) : null));
-    const btn = (text, idn, fn, disabled) => h("button", { type: "button", id: idn, onclick: fn, disabled }, text);
-    actions.replaceChildren(
-      btn("Cancel", "cancel-job", async () => { await api(`/v1/jobs/${id}/cancel`, { method: "POST" }); refresh(); },
-        TERMINAL.has(j.status) || j.status === "CANCELLING"),
-      btn("Result .tir", "download-tir", () => download(`/v1/jobs/${id}/result.tir`, `${id}.tir`), j.status !== "COMPLETED"),
-      btn("Result JSON", "download-json", () => download(`/v1/jobs/${id}/result`, `${id}.json`), !TERMINAL.has(j.status)),
-      btn("Report", "download-report", () => download(`/v1/jobs/${id}/report`, `${id}-report.html`), j.status !== "COMPLETED"));
+    // the buttons are made once (a click must not land on a button being replaced)
+    if (!actions.childElementCount) {
+      const btn = (text, idn, fn) => h("button", { type: "button", id: idn, onclick: fn }, text);
+      actions.append(
+        btn("Cancel", "cancel-job", async () => { await api(`/v1/jobs/${id}/cancel`, { method: "POST" }); refresh(); }),
+        btn("Result .tir", "download-tir", () => download(`/v1/jobs/${id}/result.tir`, `${id}.tir`)),
+        btn("Result JSON", "download-json", () => download(`/v1/jobs/${id}/result`, `${id}.json`)),
+        btn("Report", "download-report", () => download(`/v1/jobs/${id}/report`, `${id}-report.html`)));
+    }
+    const done = j.status === "COMPLETED";
+    actions.querySelector("#cancel-job").disabled = TERMINAL.has(j.status) || j.status === "CANCELLING";
+    actions.querySelector("#download-tir").disabled = !done;
+    actions.querySelector("#download-json").disabled = !TERMINAL.has(j.status);
+    actions.querySelector("#download-report").disabled = !done;
   };
 
   const drawConvergence = (gens) => {

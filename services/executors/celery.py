@@ -103,8 +103,15 @@ class CeleryExecutor(Executor):
 
 
 def worker_stats(app, timeout: float = 1.0) -> dict[str, dict]:
-    """``{worker name: stats}`` of the live workers (Celery remote control)."""
+    """``{worker name: stats}`` of the live workers (Celery remote control).
+
+    The broker is probed first with one connection attempt bounded by ``timeout``: without
+    it a dead broker costs kombu's connection retries (about 6 s) on every call.
+    """
     try:
+        with app.connection_for_read() as conn:
+            conn.ensure_connection(max_retries=1, interval_start=0, interval_step=0,
+                                   timeout=timeout)  # fmt: skip
         return app.control.inspect(timeout=timeout).stats() or {}
     except Exception:  # broker down: no worker is reachable
         return {}

@@ -543,10 +543,10 @@ def test_serve_logs_json(tmp_path):
 
 # ---------------------------------------------------------------------- tireopt workers
 def test_workers_json_against_a_dead_broker():
-    """``tireopt workers --json``: ``[]`` and exit 0 ("no live worker"), within 20 s.
+    """``tireopt workers --json``: ``[]`` and exit 0 ("no live worker"), within 5 s.
 
-    The ~6 s spent are kombu's connection retries of the ``worker.app`` producer (its
-    default ``broker_connection_timeout``), not the ``--timeout`` of the inspection.
+    The broker is probed once within ``--timeout`` before the inspection; without the probe
+    kombu's connection retries took about 6 s.
     """
     t0 = time.monotonic()
     proc = subprocess.run(
@@ -556,4 +556,4 @@ def test_workers_json_against_a_dead_broker():
     elapsed = time.monotonic() - t0
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout) == []
-    assert elapsed < 20, f"took {elapsed:.1f} s"
+    assert elapsed < 5, f"took {elapsed:.1f} s"

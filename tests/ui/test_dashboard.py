@@ -92,7 +92,7 @@ def test_submit_a_job_through_the_form_and_watch_it_converge(page, server, keys,
     page.goto(f"{server.url}/ui#/new")
     page.wait_for_selector("#job-form")
     page.fill("input[name=name]", "dashboard e2e")
-    page.select_option("select[name=base_tire]", mf52)
+    page.set_input_files("input[name=base_tire_file]", str(MF52_TIR))  # uploaded on submit
     page.check("input[name=target_mode][value=tire]")
     page.select_option("select[name=target_tire]", mf61)
     # bounds prefilled from the catalogue
@@ -108,7 +108,11 @@ def test_submit_a_job_through_the_form_and_watch_it_converge(page, server, keys,
     job_id = page.url.rsplit("/", 1)[1]
     STATE["job"] = job_id
     spec = alice_http.get(f"/v1/jobs/{job_id}").json()["spec"]
-    assert spec["base_tire"] == {"tire_id": mf52, "tir": None}
+    uploaded = spec["base_tire"]["tire_id"]
+    assert uploaded not in (mf61, mf52)
+    tire = alice_http.get(f"/v1/tires/{uploaded}").json()
+    assert tire["name"] == MF52_TIR.name
+    assert tire["parameters"] == alice_http.get(f"/v1/tires/{mf52}").json()["parameters"]
     assert spec["targets_from_tire"]["tire"]["tire_id"] == mf61
     assert spec["optimizer"]["settings"]["pop0"] == 12
     # watch the convergence plot gain points until the job is COMPLETED
@@ -214,6 +218,11 @@ def test_cancel_button_stops_a_running_job(page, server, keys, alice_http):
     wait_until(page, "!!document.querySelector('#job-head [data-status=RUNNING]')", 60_000)
     wait_until(page, "!document.querySelector('#cancel-job').disabled")
     page.click("#cancel-job")
+    deadline = time.monotonic() + 10
+    while alice_http.get(f"/v1/jobs/{job_id}").json()["status"] not in ("CANCELLING",
+                                                                        "CANCELLED"):  # fmt: skip
+        assert time.monotonic() < deadline, "the click did not cancel the job"
+        time.sleep(0.1)
     wait_until(page, "!!document.querySelector('#job-head [data-status=CANCELLED]')", 30_000)
     assert alice_http.get(f"/v1/jobs/{job_id}").json()["status"] == "CANCELLED"
     assert page.is_disabled("#cancel-job") and page.is_disabled("#download-tir")
