@@ -8,6 +8,7 @@ from services.cli import (
     analysis_commands,
     demo,
     metamodel_commands,
+    ratings_commands,
     service_commands,
     sim_commands,
     tire_commands,
@@ -31,6 +32,7 @@ app.command("validate")(validation_commands.validate_command)
 app.command("compensate")(validation_commands.compensate_command)
 app.command("sensitivity")(analysis_commands.sensitivity_command)
 app.command("correlate")(analysis_commands.correlate_command)
+app.command("ratings")(ratings_commands.ratings_command)
 app.command("worker")(service_commands.worker_command)
 app.command("workers")(service_commands.workers_command)
 app.add_typer(metamodel_commands.metamodel_app, name="metamodel")
