@@ -20,12 +20,13 @@ demo: $(STAMP)
 	$(BIN)/tireopt demo --out $(OUT)
 	$(BIN)/tireopt optimize examples/demo_job.json --out $(OUT)/optimize
 
-## test: lint + the whole test suite
+## test: lint + the whole test suite (2 xdist workers; a test file stays on one worker, so
+## its module fixtures -- servers, shared state -- are made once and its tests run in order)
 test: $(STAMP)
 	bash scripts/ensure_services.sh
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
-	$(BIN)/pytest -q --durations=25
+	$(BIN)/pytest -q -n 2 --dist loadfile --durations=25
 
 lint: $(STAMP)
 	$(BIN)/ruff check . && $(BIN)/ruff format --check .
