@@ -8,7 +8,12 @@ stored, :func:`study_result` computes the analysis from the OMC in row order:
   :func:`sample` returned (``n (d + 2)`` rows, the same seed): the function it calls returns
   the stored OMC, so the indices equal those of a direct library run with that seed;
 * ``correlation`` — :func:`analysis.correlation.correlation_matrices` of the OMC over the
-  ``n`` Sobol designs and :func:`analysis.correlation.minimal_independent_set` (Spearman).
+  ``n`` Sobol designs and :func:`analysis.correlation.minimal_independent_set` (Spearman);
+* ``metamodel`` — :func:`analysis.metamodel.fit_metamodel` on the ``n`` Sobol designs (CV
+  bounds as the input scaling): the k-fold figures per OMC (Table VIII) and the quality
+  gate's verdict, i.e. for which OMC of this design space a meta-model may stand in for
+  the simulator. The trained networks are not stored (``tireopt metamodel train`` writes
+  them); the job answers whether training one is worth it and what it achieves.
 """
 
 from __future__ import annotations
@@ -26,7 +31,7 @@ def sample(kind: str, lb: Sequence[float], ub: Sequence[float], n: int, seed: in
         from analysis.sensitivity import saltelli_sample
 
         return lo + saltelli_sample(lo.size, n, seed) * (hi - lo)
-    if kind == "correlation":
+    if kind in ("correlation", "metamodel"):
         from analysis.correlation import sobol_design
 
         return sobol_design(lo, hi, n, seed)
@@ -51,6 +56,8 @@ def study_result(
     n_bootstrap: int = 200,
     conf: float = 0.95,
     threshold: float = 0.9,
+    model: str = "mlp",
+    folds: int = 5,
 ) -> dict:
     """The analysis of a study from its designs and OMC (rows in :func:`sample` order).
 
@@ -69,6 +76,22 @@ def study_result(
         rec = recommend(res)
         out["recommendation"] = rec.text
         return out
+    if kind == "metamodel":
+        from analysis.metamodel import fit_metamodel
+
+        mm = fit_metamodel(designs, omc, list(cv_names), list(omc_names), kind=model,
+                           lb=lb, ub=ub, k=folds, seed=seed)  # fmt: skip
+        return {
+            "model": model,
+            "folds": folds,
+            "n": n,
+            "cvs": list(cv_names),
+            "quality": {o: mm.quality[o].to_dict() for o in omc_names},
+            "verdicts": {o: mm.verdicts[o].to_dict() for o in omc_names},
+            "gated": [o for o in omc_names if mm.verdicts[o].accepted],
+            "gate": {k: (list(v) if isinstance(v, tuple) else v)
+                     for k, v in vars(mm.gate).items()},
+        }  # fmt: skip
     from analysis.correlation import correlation_matrices, minimal_independent_set
 
     mats = correlation_matrices(omc, list(omc_names))

@@ -97,7 +97,9 @@ class ResultOut(BaseModel):
     omc_table: list[OMCRow]
     best_individual: dict[str, int] | None
     mf_parameters: dict[str, float] = Field(description="MF parameters changed from the base")
-    kind: str = Field("optimize", description="Job kind: optimize, sensitivity or correlation")
+    kind: str = Field(
+        "optimize", description="Job kind: optimize, sensitivity, correlation or metamodel"
+    )
     analysis: dict[str, Any] | None = Field(
         None, description="A study's analysis (Sobol indices, or correlation matrices)"
     )

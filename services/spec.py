@@ -130,18 +130,22 @@ class OptimizerSpec(_Strict):
 
 
 #: Job kinds: an optimization, or an analysis of the design space (a *study*).
-JOB_KINDS = ("optimize", "sensitivity", "correlation")
-STUDY_KINDS = ("sensitivity", "correlation")
+JOB_KINDS = ("optimize", "sensitivity", "correlation", "metamodel")
+STUDY_KINDS = ("sensitivity", "correlation", "metamodel")
 
 
 class StudySpec(_Strict):
-    """Settings of an analysis job (``kind`` ``sensitivity`` or ``correlation``).
+    """Settings of an analysis job (``kind`` ``sensitivity``, ``correlation`` or
+    ``metamodel``).
 
     ``sensitivity``: Sobol first-order and total indices of every OMC with respect to the
     design variables within their bounds, from a Saltelli sample of ``n·(d + 2)`` designs
     (:func:`analysis.sensitivity.sobol_analysis`; ``n`` a power of 2) with bootstrap
     intervals. ``correlation``: Pearson and Spearman matrices of the OMC over ``n`` Sobol
     designs and a suggested minimal independent set (|r| > ``threshold`` pairs thinned).
+    ``metamodel``: one ``model`` (MLP or Gaussian process) per OMC trained on ``n`` Sobol
+    designs, its ``folds``-fold figures (the method's Table VIII) and the quality gate's
+    verdict per OMC (:func:`analysis.metamodel.fit_metamodel`).
     """
 
     n: int = Field(default=64, ge=2, le=65536, description="Base sample size")
@@ -151,6 +155,8 @@ class StudySpec(_Strict):
     n_bootstrap: int = Field(default=200, ge=2, le=10_000)
     conf: float = Field(default=0.95, gt=0, lt=1)
     threshold: float = Field(default=0.9, ge=0, le=1)
+    model: Literal["mlp", "gp"] = Field(default="mlp", description="metamodel: the regressor")
+    folds: int = Field(default=5, ge=2, le=20, description="metamodel: cross-validation folds")
 
     @field_validator("omc")
     @classmethod
@@ -167,7 +173,7 @@ class JobSpec(_Strict):
     in the result's ``analysis``.
     """
 
-    kind: Literal["optimize", "sensitivity", "correlation"] = "optimize"
+    kind: Literal["optimize", "sensitivity", "correlation", "metamodel"] = "optimize"
     study: StudySpec | None = None
 
     name: str | None = Field(default=None, max_length=200)
@@ -200,7 +206,7 @@ class JobSpec(_Strict):
         if self.kind in STUDY_KINDS:
             return self._consistent_study(names)
         if self.study is not None:
-            raise ValueError("study: only for kind 'sensitivity' or 'correlation'")
+            raise ValueError("study: only for kind 'sensitivity', 'correlation' or 'metamodel'")
         if (self.targets is None) == (self.targets_from_tire is None):
             raise ValueError("give exactly one of 'targets' or 'targets_from_tire'")
         for t in self.targets or []:
@@ -263,7 +269,7 @@ class JobSpec(_Strict):
         return self
 
     def study_size(self) -> int:
-        """Designs a study simulates: ``n (d + 2)`` (sensitivity) or ``n`` (correlation)."""
+        """Designs a study simulates: ``n (d + 2)`` (sensitivity) or ``n`` (the others)."""
         assert self.study is not None
         d = len(self.design_variables)
         return self.study.n * (d + 2) if self.kind == "sensitivity" else self.study.n

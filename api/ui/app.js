@@ -354,6 +354,7 @@ async function route() {
   document.getElementById("nav").hidden = !signedIn;
   if (!signedIn || hash === "#/login") return loginPage();
   const [, page, arg] = hash.split("/");
+  view().replaceChildren(h("p", { class: "muted", id: "loading" }, "loading…"));  // no stale page
   try {
     if (page === "jobs" && arg) await jobPage(arg, signal);
     else if (page === "new") await newJobPage(signal);

@@ -441,6 +441,7 @@ class Coordinator:
                 spec.kind, designs, omc, ctx["omc"], ctx["cv_names"], ctx["lb"], ctx["ub"],
                 n=spec.study.n, seed=spec.seed, n_bootstrap=spec.study.n_bootstrap,
                 conf=spec.study.conf, threshold=spec.study.threshold,
+                model=spec.study.model, folds=spec.study.folds,
             )  # fmt: skip
         except ValueError as exc:
             raise _JobFailedError(f"{spec.kind}: {exc}") from None

@@ -132,6 +132,32 @@ def test_correlation_job_equals_the_library_analysis(service, executor):
     assert np.all(off <= 0.9)
 
 
+def test_metamodel_job_equals_the_library_fit(service, executor):
+    """n = 32 Sobol designs, MLP, 4 folds: the job's Table VIII figures and gate verdicts per
+    OMC equal :func:`analysis.metamodel.fit_metamodel` on the same designs simulated
+    directly (rel 1e-9); the gated list is exactly the accepted verdicts."""
+    from analysis.correlation import sobol_design
+    from analysis.metamodel import fit_metamodel
+    from sim.tire.cv_catalogue import default_bounds
+
+    job, rows, _ = _run(service, executor, spec("metamodel", 32, model="mlp", folds=4))
+    res = job.result
+    assert res["kind"] == "metamodel" and len(rows) == 32
+    a = res["analysis"]
+    lb, ub = default_bounds(CVS)
+    X = sobol_design(lb, ub, 32, 3)
+    ref = fit_metamodel(X, _simulate(X), CVS, OMC, kind="mlp", lb=lb, ub=ub, k=4, seed=3)
+    for o in OMC:
+        for key, v in ref.quality[o].to_dict().items():
+            if v is None:
+                assert a["quality"][o][key] is None, (o, key)
+            else:
+                assert a["quality"][o][key] == pytest.approx(v, rel=1e-9, abs=1e-12), (o, key)
+        assert a["verdicts"][o] == ref.verdicts[o].to_dict()
+    assert a["gated"] == [o for o in OMC if a["verdicts"][o]["accepted"]]
+    assert a["model"] == "mlp" and a["folds"] == 4 and a["gate"]["min_r"] == 0.99
+
+
 @pytest.mark.parametrize(
     ("change", "needle"),
     [
@@ -141,6 +167,8 @@ def test_correlation_job_equals_the_library_analysis(service, executor):
         ({"kind": "correlation", "study": {"n": 16, "omc": ["mfdd"]}}, "needs maneuver"),
         ({"kind": "sensitivity", "study": {"n": 65536}}, "exceeds the server's cap"),
         ({"kind": "survey"}, "kind"),
+        ({"kind": "metamodel", "study": {"n": 32, "model": "svm"}}, "study.model"),
+        ({"kind": "metamodel", "study": {"n": 32, "folds": 1}}, "study.folds"),
     ],
 )
 def test_bad_study_specs_name_the_field(change, needle):

@@ -71,6 +71,8 @@ def test_tires_page_uploads_shows_curves_and_compares(page, server, keys, alice_
     mf61, mf52 = STATE["tires"]
     # the page's CVs are the API's, and the API's are mf_to_cv of the uploaded file
     page.goto(f"{server.url}/ui#/tires/{mf61}")
+    wait_until(page, f"document.querySelector('#tire-detail h3')?.textContent === "
+                     f"{json.dumps(MF61_TIR.name)}")  # fmt: skip
     page.wait_for_selector("#cv-table tr[data-cv='ky_nom']")
     shown = float(page.text_content("#cv-table tr[data-cv='ky_nom'] td.num"))
     tire = MFParameterBatch.from_dict(dict(parse_tir(MF61_TIR.read_text()).params))

@@ -43,6 +43,7 @@ from .simulation_out import SimulationOut
 from .simulation_request import SimulationRequest
 from .simulation_request_vehicle_type_0 import SimulationRequestVehicleType0
 from .study_spec import StudySpec
+from .study_spec_model import StudySpecModel
 from .target import Target
 from .targets_from_tire import TargetsFromTire
 from .targets_from_tire_weights_type_0 import TargetsFromTireWeightsType0
@@ -99,6 +100,7 @@ __all__ = (
     "SimulationRequest",
     "SimulationRequestVehicleType0",
     "StudySpec",
+    "StudySpecModel",
     "Target",
     "TargetsFromTire",
     "TargetsFromTireWeightsType0",

@@ -3,6 +3,7 @@ from enum import StrEnum
 
 class JobSpecKind(StrEnum):
     CORRELATION = "correlation"
+    METAMODEL = "metamodel"
     OPTIMIZE = "optimize"
     SENSITIVITY = "sensitivity"
 

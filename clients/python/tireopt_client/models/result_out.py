@@ -34,7 +34,7 @@ class ResultOut:
         stop_reason (None | str):
         wall_s (float):
         analysis (None | ResultOutAnalysisType0 | Unset): A study's analysis (Sobol indices, or correlation matrices)
-        kind (str | Unset): Job kind: optimize, sensitivity or correlation Default: 'optimize'.
+        kind (str | Unset): Job kind: optimize, sensitivity, correlation or metamodel Default: 'optimize'.
     """
 
     best_error: float | None
