@@ -206,7 +206,12 @@ async function jobPage(id, signal) {
   const drawScatter = () => chart(panels.scatter, { title: "Every individual", xlabel: "generation", ylabel: "Err [%]", logY: true,
     series: [{ name: "individuals", kind: "points", x: points.x, y: points.y }] });
 
-  const drawOmc = (best) => {
+  const drawOmc = (best, kind) => {
+    if (kind && kind !== "optimize") {
+      panels.omc.replaceChildren(h("p", { class: "muted", id: "study-note" },
+        `a ${kind} study has no targets: its analysis is in the result JSON (GET /v1/jobs/${id}/result, "analysis")`));
+      return;
+    }
     const rows = best.omc_table || [];
     const top = Math.max(1e-9, ...rows.map((r) => r.error || 0));
     panels.omc.replaceChildren(rows.length ? h("table", { class: "list" },
@@ -243,7 +248,7 @@ async function jobPage(id, signal) {
         again = false;
         const [j, gens, best] = await Promise.all([api(`/v1/jobs/${id}`, { signal }), api(`/v1/jobs/${id}/generations`, { signal }),
           api(`/v1/jobs/${id}/best`, { signal })]);
-        drawHead(j); drawConvergence(gens); drawOmc(best);
+        drawHead(j); drawConvergence(gens); drawOmc(best, j.spec.kind);
         const bestId = best.individual ? best.individual.id : null;
         if (j.spec.kind === undefined || j.spec.kind === "optimize") {
           if (bestId !== curvesFor || curvesFor === undefined) { curvesFor = bestId; drawCurves(await api(`/v1/jobs/${id}/curves`, { signal })); }

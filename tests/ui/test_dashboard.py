@@ -236,6 +236,23 @@ def test_cancel_button_stops_a_running_job(page, server, keys, alice_http):
     assert result == alice_http.get(f"/v1/jobs/{job_id}/result").json()
 
 
+def test_a_study_job_page_points_to_its_analysis(page, server, keys, alice_http):
+    spec = {
+        "kind": "correlation",
+        "base_tire": {"tire_id": STATE["tires"][1]},
+        "maneuvers": [{"name": "step_steer"}],
+        "design_variables": [{"cv": "ky_nom"}, {"cv": "mu_y_nom"}],
+        "study": {"n": 8},
+    }
+    job_id = alice_http.post("/v1/jobs", json=spec).json()["id"]
+    sign_in(page, server, keys["alice"])
+    page.goto(f"{server.url}/ui#/jobs/{job_id}")
+    wait_until(page, "!!document.querySelector('#job-head [data-status=COMPLETED]')", 60_000)
+    assert "correlation study has no targets" in page.text_content("#study-note")
+    assert page.locator("#fy-chart g.series").count() == 0  # no tire curves for a study
+    assert "analysis" in alice_http.get(f"/v1/jobs/{job_id}/result").json()
+
+
 def test_a_second_user_does_not_see_the_first_users_job(page, server, keys):
     job_id = STATE["job"]
     sign_in(page, server, keys["bob"])
