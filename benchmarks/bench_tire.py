@@ -10,7 +10,13 @@ Measures, in one run on this machine:
    used) -> microseconds per tire-wheel, and the ratio loop / batched;
 3. one tire at 48,000 points (per point), for comparison with MFeval's figure;
 4. the CV -> MF translation of one GA generation (120 random CV vectors, all
-   CVs of the catalogue, default bounds) and the MF -> CV read-back.
+   CVs of the catalogue, default bounds) and the MF -> CV read-back;
+5. the translation's cost per batch of 1, 60 and 120 tires for bench_scale's job (3 lateral
+   CVs): a fixed cost per batch makes two batches of 60 dearer than one of 120 and eats into
+   the 1 -> 2 process speed-up (issue #6). 2026-12-13, this machine, three runs interleaved
+   with a worktree of the commit before the root-finder changes (da579c9), the best case of
+   each: before 91 / 292 / 360 ms, after 55 / 145 / 220 ms (the other runs: 137-156 /
+   336-344 / 473-527 before, 83-92 / 183-200 / 303-306 after; the machine was noisy).
 
 Each figure is the best of several repetitions (the minimum is the least
 disturbed by other load on the machine). Run: ``make bench`` or
@@ -148,6 +154,17 @@ def main() -> None:
         f"cv_to_mf {N_TIRES} individuals x {len(names)} CVs: {t_cv * 1e3:8.1f} ms "
         f"({result.feasible.mean():.0%} feasible); mf_to_cv: {t_back * 1e3:6.1f} ms"
     )
+    # the fixed cost per batch (bench_scale's job: 3 lateral CVs on the MF 6.2 sample)
+    base62 = read_tir(TIRE.with_name("MagicFormula62_Paramerters.tir")).to_batch()
+    few = ["ky_nom", "mu_y_nom", "alpha_peak_norm"]
+    lo, hi = default_bounds(few)
+    x = lo + (hi - lo) * rng.random((N_TIRES, len(few)))
+    times = {b: best_time(lambda b=b: cv_to_mf(x[:b], base62, few), repeat=5, number=1)
+             for b in (1, 60, N_TIRES)}  # fmt: skip
+    print("cv_to_mf of 3 lateral CVs (bench_scale's job) per batch: "
+          + ", ".join(f"{b}: {t * 1e3:.0f} ms" for b, t in times.items())
+          + f"; two batches of 60 / one of {N_TIRES}: "
+          f"{2 * times[60] / times[N_TIRES]:.2f}")  # fmt: skip
 
 
 if __name__ == "__main__":
