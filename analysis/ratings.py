@@ -168,10 +168,7 @@ def _simulate_tires(p, rows, omc, maneuvers, vehicle) -> tuple[np.ndarray, list[
     for i, t in enumerate(tires):
         by_key.setdefault((t.version, tuple(sorted(t.values))), []).append(i)
     for idx in by_key.values():  # one batched simulation per MF version
-        batch = MFParameterBatch(
-            tires[idx[0]].version,
-            {k: np.concatenate([tires[i].values[k] for i in idx]) for k in tires[idx[0]].values},
-        )
+        batch = MFParameterBatch.concat([tires[i] for i in idx])
         ev = evaluate(batch, vehicle=vehicle or DEFAULT_VEHICLE, maneuvers=list(maneuvers),
                       omc=names)  # fmt: skip
         X[idx] = ev.omc
@@ -242,23 +239,6 @@ def fit_linear(X: np.ndarray, y: np.ndarray, lam: float | None = None) -> Linear
     return LinearRatingModel(mean, std, coef, float(y.mean()), float(lam))
 
 
-class _SklearnLinear:
-    """:func:`fit_linear` as a scikit-learn estimator (for the cross-validation helper)."""
-
-    def get_params(self, deep: bool = True) -> dict:
-        return {}
-
-    def set_params(self, **params) -> _SklearnLinear:
-        return self
-
-    def fit(self, X, y) -> _SklearnLinear:
-        self.model_ = fit_linear(np.asarray(X), np.asarray(y))
-        return self
-
-    def predict(self, X) -> np.ndarray:
-        return self.model_.predict(np.asarray(X))
-
-
 def _ann(X: np.ndarray, seed: int):
     from analysis.metamodel import make_model
 
@@ -276,7 +256,6 @@ def fit_ann(X: np.ndarray, y: np.ndarray, seed: int = 0):
 
 def out_of_sample(kind: str, X: np.ndarray, y: np.ndarray, seed: int = 0) -> dict[str, Any]:
     """Leave-one-out (n ≤ :data:`LOO_MAX`) or 5-fold predictions and their figures."""
-    from sklearn.base import clone
     from sklearn.model_selection import KFold, LeaveOneOut
 
     from analysis.metamodel import quiet_fit, regression_quality
@@ -284,9 +263,12 @@ def out_of_sample(kind: str, X: np.ndarray, y: np.ndarray, seed: int = 0) -> dic
     n = X.shape[0]
     split = LeaveOneOut() if n <= LOO_MAX else KFold(5, shuffle=True, random_state=seed)
     pred = np.empty(n)
-    for train, test in split.split(X):
-        m = _SklearnLinear() if kind == "linear" else clone(_ann(X, seed))
-        pred[test] = quiet_fit(m, X[train], y[train]).predict(X[test])
+    for train, test in split.split(X):  # the ridge term is chosen again on each training set
+        if kind == "linear":
+            m = fit_linear(X[train], y[train])
+        else:
+            m = quiet_fit(_ann(X, seed), X[train], y[train])
+        pred[test] = m.predict(X[test])
     q = regression_quality(y, pred)
     return {"scheme": "leave-one-out" if n <= LOO_MAX else "5-fold", "predicted": pred.tolist(),
             **q.to_dict()}  # fmt: skip
@@ -353,11 +335,9 @@ def propose_targets(predict, data: RatingData, desired: float,
             f"--desired: a rating of {desired:g} is not reachable within the rated tires' OMC "
             f"ranges (the model gives {r_lo:.4g} to {r_hi:.4g})"
         )
-    fixed = hi <= lo
-    free = ~fixed
 
-    def obj(z):
-        return float(np.sum(z[free] ** 2))
+    def obj(z):  # an OMC that does not vary over the tires has z_lo = z_hi = 0
+        return float(z @ z)
 
     def to_x(z):
         return x_ref + z * sd
@@ -442,7 +422,7 @@ def analyse_ratings(data: RatingData, desired: float | None = None, kind: str = 
         raise RatingsError(f"--kind: 'linear' or 'mlp', got {kind!r}")
     correlations = rating_correlations(data)
     independent = independent_omc(data, correlations, threshold)
-    full = data
+    full = data  # every OMC (correlations, the dropped ones); ``data`` keeps the independent
     data = RatingData(list(independent.kept), data.X[:, [data.names.index(n)
                       for n in independent.kept]], data.y, data.labels, data.source)  # fmt: skip
     lin = fit_linear(data.X, data.y)

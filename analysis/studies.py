@@ -89,9 +89,8 @@ def study_result(
             "quality": {o: mm.quality[o].to_dict() for o in omc_names},
             "verdicts": {o: mm.verdicts[o].to_dict() for o in omc_names},
             "gated": [o for o in omc_names if mm.verdicts[o].accepted],
-            "gate": {k: (list(v) if isinstance(v, tuple) else v)
-                     for k, v in vars(mm.gate).items()},
-        }  # fmt: skip
+            "gate": mm.gate.to_dict(),
+        }
     from analysis.correlation import correlation_matrices, minimal_independent_set
 
     mats = correlation_matrices(omc, list(omc_names))

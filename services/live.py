@@ -61,17 +61,16 @@ def _finite(values: np.ndarray) -> list[float | None]:
 
 
 def tire_curves(tire: MFParameterBatch, loads: tuple[float, ...] | None = None) -> dict:
-    """Pure-slip F_y(α), F_x(κ), M_z(α) of one tire at F_z0 and 0.5 F_z0 (γ = 0, ISO-W).
+    """Pure-slip F_y(α), F_x(κ), M_z(α) of one tire (γ = 0, ISO-W) at ``loads`` [N], default
+    F_z0 and 0.5 F_z0 of the tire (:func:`analysis.validation.compare.curve_loads`).
 
     Returns ``{loads [N], alpha [rad], alpha_deg [deg], kappa [-], fy [N], fx [N],
     mz [N m]}``; ``fy``/``fx``/``mz`` hold one list per load.
     """
     from analysis.tire_curves import pure_curves
+    from analysis.validation.compare import curve_loads
 
-    if loads is None:
-        fz0 = float(tire["FNOMIN"][0])
-        loads = (fz0, 0.5 * fz0)
-    c = pure_curves(tire, loads, CURVE_ALPHA_DEG, CURVE_KAPPA)
+    c = pure_curves(tire, loads or curve_loads(tire), CURVE_ALPHA_DEG, CURVE_KAPPA)
     return {
         "loads": [float(x) for x in c.loads],
         "alpha": _finite(c.alpha),
@@ -83,28 +82,38 @@ def tire_curves(tire: MFParameterBatch, loads: tuple[float, ...] | None = None) 
     }
 
 
-def ramp_steer_curve(tire: MFParameterBatch, vehicle, settings: Mapping | None = None) -> dict:
+def ramp_steer_curves(
+    tires: Mapping[str, MFParameterBatch], vehicle, settings: Mapping | None = None
+) -> dict[str, dict]:
     """β(a_y) and δ_H(a_y) of the ramp steer (rising branch up to a_y,max), ISO 8855.
 
+    Tires of one MF version with the same parameter names run as one batch. Per tire
     ``{ay [m/s²], beta [rad], delta_h [rad]}`` on :data:`RAMP_POINTS` a_y values; empty lists
     when the run failed before a rising branch of two points.
     """
     from analysis.validation.compare import rising_branch
     from sim.maneuvers.runner import run_maneuvers
 
-    run = run_maneuvers(tire, vehicle, [("ramp_steer", dict(settings or {}))], signals="core")[
-        "ramp_steer"
-    ]
-    s = run.signals
-    after = run.t >= float(run.meta.get("t_event", 0.0)) - 1e-9
-    ay, beta = rising_branch(s["ay"][0], s["beta"][0], after)
-    _, dh = rising_branch(s["ay"][0], s["delta_h"][0], after)
-    out: dict[str, list] = {"ay": [], "beta": [], "delta_h": []}
-    if ay.size >= 2:
-        grid = np.linspace(float(ay[0]), float(ay[-1]), RAMP_POINTS)
-        out.update(ay=_finite(grid), beta=_finite(np.interp(grid, ay, beta)),
-                   delta_h=_finite(np.interp(grid, ay, dh)))  # fmt: skip
-    return out
+    groups: dict[tuple, list[str]] = {}
+    for label, t in tires.items():
+        groups.setdefault((t.version, tuple(sorted(t.values))), []).append(label)
+    out: dict[str, dict] = {}
+    for labels in groups.values():
+        batch = MFParameterBatch.concat([tires[k] for k in labels])
+        run = run_maneuvers(batch, vehicle, [("ramp_steer", dict(settings or {}))],
+                            signals="core")["ramp_steer"]  # fmt: skip
+        s = run.signals
+        after = run.t >= float(run.meta.get("t_event", 0.0)) - 1e-9
+        for b, label in enumerate(labels):
+            ay, beta = rising_branch(s["ay"][b], s["beta"][b], after)
+            _, dh = rising_branch(s["ay"][b], s["delta_h"][b], after)
+            curve: dict[str, list] = {"ay": [], "beta": [], "delta_h": []}
+            if ay.size >= 2:
+                grid = np.linspace(float(ay[0]), float(ay[-1]), RAMP_POINTS)
+                curve.update(ay=_finite(grid), beta=_finite(np.interp(grid, ay, beta)),
+                             delta_h=_finite(np.interp(grid, ay, dh)))  # fmt: skip
+            out[label] = curve
+    return {k: out[k] for k in tires}
 
 
 def job_tires(context: dict, best_cvs: Mapping[str, float] | None) -> dict[str, MFParameterBatch]:
@@ -128,11 +137,11 @@ def job_curves(context: dict, best_cvs: Mapping[str, float] | None) -> dict:
 
     vehicle = VehicleParameters.model_validate(context["vehicle"])
     ramp = dict(dict(context.get("maneuvers") or []).get("ramp_steer") or {})
+    from analysis.validation.compare import curve_loads
+
     tires = job_tires(context, best_cvs)
-    ref = tires.get("target", tires["base"])
-    fz0 = float(ref["FNOMIN"][0])
-    loads = (fz0, 0.5 * fz0)
+    loads = curve_loads(tires.get("target", tires["base"]))  # the same loads for every tire
     return {
         "tires": {k: tire_curves(t, loads) for k, t in tires.items()},
-        "ramp_steer": {k: ramp_steer_curve(t, vehicle, ramp) for k, t in tires.items()},
+        "ramp_steer": ramp_steer_curves(tires, vehicle, ramp),
     }

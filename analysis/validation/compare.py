@@ -119,10 +119,7 @@ def simulate_pair(
         if tire.size != 1:
             raise ValueError(f"{label}: expected a batch of one tire, got {tire.size}")
     if reference.version == found.version and set(reference.values) == set(found.values):
-        pair = MFParameterBatch(
-            reference.version,
-            {k: np.concatenate([v, found.values[k]]) for k, v in reference.values.items()},
-        )
+        pair = MFParameterBatch.concat([reference, found])
         return run_maneuvers(pair, vehicle, maneuvers, dt_scale=dt_scale, signals="all")
     ref_runs = run_maneuvers(reference, vehicle, maneuvers, dt_scale=dt_scale, signals="all")
     found_runs = run_maneuvers(found, vehicle, maneuvers, dt_scale=dt_scale, signals="all")

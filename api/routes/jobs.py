@@ -5,8 +5,6 @@ best so far, its curves, result and result ``.tir``. Every query is filtered by 
 from __future__ import annotations
 
 import asyncio
-import threading
-from collections import OrderedDict
 from collections.abc import AsyncIterator
 from typing import Annotated
 
@@ -15,6 +13,7 @@ from fastapi.responses import PlainTextResponse
 from fastapi.sse import EventSourceResponse, ServerSentEvent
 from sqlalchemy import func, select
 
+from api.cache import LruCache
 from api.deps import CurrentUser, DatabaseDep, SessionDep, SettingsDep
 from api.responses import (
     NOT_MODIFIED,
@@ -288,9 +287,7 @@ def get_best_route(job_id: str, user: CurrentUser, s: SessionDep):
     )
 
 
-_CURVES: OrderedDict[tuple[str, int | None], JobCurvesOut] = OrderedDict()
-_CURVES_SIZE = 32
-_CURVES_LOCK = threading.Lock()
+_CURVES: LruCache[JobCurvesOut] = LruCache(32)
 
 
 @router.get("/{job_id}/curves", response_model=JobCurvesOut, responses=NOT_FOUND)
@@ -307,16 +304,10 @@ def get_curves_route(job_id: str, user: CurrentUser, db: DatabaseDep):
         key = (job.id, None if ind is None else ind.id)
         context = dict(job.context or {})
         best_cvs = None if ind is None else dict(ind.cvs)
-    with _CURVES_LOCK:
-        hit = _CURVES.get(key)
+    hit = _CURVES.get(key)
     if hit is not None:
         return hit
-    out = JobCurvesOut(individual_id=key[1], **job_curves(context, best_cvs))
-    with _CURVES_LOCK:
-        _CURVES[key] = out
-        while len(_CURVES) > _CURVES_SIZE:
-            _CURVES.popitem(last=False)
-    return out
+    return _CURVES.put(key, JobCurvesOut(individual_id=key[1], **job_curves(context, best_cvs)))
 
 
 def _finished(s, user, job_id: str) -> Job:

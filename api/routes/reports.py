@@ -9,12 +9,10 @@ kept in memory, keyed by job id and version (a finished job does not change).
 
 from __future__ import annotations
 
-import threading
-from collections import OrderedDict
-
 from fastapi import APIRouter, HTTPException
 from fastapi.responses import HTMLResponse, JSONResponse
 
+from api.cache import LruCache
 from api.deps import CurrentUser, DatabaseDep
 from api.responses import UNAUTHORIZED, conflict, json_content, not_found
 from api.routes.jobs import _finished
@@ -23,9 +21,7 @@ from services.reports import JobReport, build_job_report, json_safe
 
 router = APIRouter(prefix="/v1/jobs", tags=["jobs"], responses=UNAUTHORIZED)
 
-_CACHE: OrderedDict[tuple[str, int], JobReport] = OrderedDict()
-_CACHE_SIZE = 8
-_LOCK = threading.Lock()
+_CACHE: LruCache[JobReport] = LruCache(8)
 _ERRORS = {**not_found("job"), **conflict("Not finished or no best individual")}
 
 
@@ -37,20 +33,14 @@ def _report(db, user, job_id: str) -> JobReport:
         if not job.result.get("cvs"):
             raise HTTPException(409, f"job '{job_id}' has no best individual")
         key = (job.id, int(job.version))
-        with _LOCK:
-            hit = _CACHE.get(key)
+        hit = _CACHE.get(key)
         if hit is not None:
             return hit
         inputs = {
             "spec": dict(job.spec), "context": dict(job.context), "result": dict(job.result),
             "generations": generation_rows(s, job.id), "title": job.name or f"job {job.id}",
         }  # fmt: skip
-    report = build_job_report(**inputs)
-    with _LOCK:
-        _CACHE[key] = report
-        while len(_CACHE) > _CACHE_SIZE:
-            _CACHE.popitem(last=False)
-    return report
+    return _CACHE.put(key, build_job_report(**inputs))
 
 
 @router.get(

@@ -12,7 +12,7 @@ them after unit conversion and default filling.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import SimpleNamespace
 from typing import Literal
@@ -100,6 +100,20 @@ class MFParameterBatch:
     def from_dict(cls, params: Mapping[str, float]) -> MFParameterBatch:
         """A batch of one tire."""
         return cls.from_dicts([params])
+
+    @classmethod
+    def concat(cls, batches: Sequence[MFParameterBatch]) -> MFParameterBatch:
+        """The tires of ``batches`` as one batch, in order.
+
+        Raises ValueError unless all share the MF version and the parameter names.
+        """
+        first = batches[0]
+        for i, b in enumerate(batches[1:], start=1):
+            if b.version != first.version or set(b.values) != set(first.values):
+                raise ValueError(f"batch {i}: MF {b.version} or its parameter names differ "
+                                 f"from batch 0 (MF {first.version})")  # fmt: skip
+        return cls(first.version, {k: np.concatenate([b.values[k] for b in batches])
+                                   for k in first.values})  # fmt: skip
 
     # ------------------------------------------------------------------ access
     @property

@@ -140,12 +140,10 @@ def test_proposal_from_a_reference_tire_and_at_a_bound():
     p = propose_targets(m.predict, d, float(d.y.max()), reference=d.labels[best])
     assert p.reference == d.labels[best]
     assert p.predicted == pytest.approx(float(d.y.max()), abs=1e-6 * np.ptp(d.y))
-    # a rating only reachable at the edge of the data: ay_max at its largest observed value
-    _lo, hi = (
-        float(m.predict(x[None, :])[0])
-        for x in (d.X.min(axis=0), np.where(m.coef > 0, d.X.max(axis=0), d.X.min(axis=0)))
-    )
-    edge = propose_targets(m.predict, d, hi - 1e-3)
+    # a rating only reachable at the edge of the data: the model's highest rating in the box
+    # (every OMC at the bound its coefficient's sign points to), less a little
+    corner = np.where(m.coef > 0, d.X.max(axis=0), d.X.min(axis=0))
+    edge = propose_targets(m.predict, d, float(m.predict(corner[None, :])[0]) - 1e-3)
     assert "ay_max" in edge.active_bounds or "step_yaw_response_time" in edge.active_bounds
 
 

@@ -9,27 +9,17 @@ through another endpoint; the curves of the best tire against its own CVs and OM
 
 from __future__ import annotations
 
-import csv
 import hashlib
 import math
 import re
-import time
 
 import numpy as np
 import pytest
 
 from sim.tire.cv_catalogue import get_cv
-from tests.paths import MF61_TIR, MFEVAL_REFERENCE
-
-
-def _wait_done(client, job_id: str, timeout_s: float = 240.0) -> dict:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        job = client.get(f"/v1/jobs/{job_id}").json()
-        if job["status"] in ("COMPLETED", "FAILED", "CANCELLED"):
-            return job
-        time.sleep(0.2)
-    raise AssertionError(f"job {job_id} did not finish in {timeout_s} s")
+from tests.api.server import individuals, wait_for_job
+from tests.paths import MF61_TIR
+from tests.tire.test_mfeval_golden import load_reference
 
 
 # ---------------------------------------------------------------------------- serving /ui
@@ -103,31 +93,27 @@ def test_cv_catalogue_states_the_physical_bounds(alice):
 
 
 # ---------------------------------------------------------------------------- tire curves
-def _mfeval(name: str, sweep: str, x_col: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    with (MFEVAL_REFERENCE / name).open() as f:
-        rows = [r for r in csv.DictReader(f) if r["sweep"] == sweep]
-    x = np.array([float(r[x_col]) for r in rows])
-    return x, {k: np.array([float(r[k]) for r in rows]) for k in ("Fx[N]", "Fy[N]", "Mz[Nm]")}
-
-
 def test_tire_curves_match_mfeval(alice, bob):
     tire = alice.post("/v1/tires", json={"name": "mf61", "tir": MF61_TIR.read_text()}).json()
     c = alice.get(f"/v1/tires/{tire['id']}/curves").json()
     assert c["loads"] == [6752.0, 3376.0]  # FNOMIN and half of it
     alpha = np.array(c["alpha"])
     assert np.allclose(np.rad2deg(alpha), c["alpha_deg"], rtol=0, atol=1e-12)
-    for j, sweep in enumerate(("2", "1")):  # MFeval's sweeps at 6752 N and 3376 N, γ = 0
-        a_ref, ref = _mfeval("mf61_pure_lateral.csv", sweep, "in_alpha[rad]")
-        np.testing.assert_allclose(alpha, a_ref, rtol=0, atol=1e-12)
-        np.testing.assert_allclose(c["fy"][j], ref["Fy[N]"], rtol=1e-6, atol=1e-6)
-        np.testing.assert_allclose(c["mz"][j], ref["Mz[Nm]"], rtol=1e-6, atol=1e-6)
-        k_ref, refx = _mfeval("mf61_pure_longitudinal.csv", sweep, "in_kappa[-]")
-        kappa = np.array(c["kappa"])
+    lat = load_reference("mf61", "pure_lateral")  # sweeps by number: 1 = 3376 N, 2 = 6752 N
+    lon = load_reference("mf61", "pure_longitudinal")
+    kappa = np.array(c["kappa"])
+    for j, sweep in enumerate((1, 0)):  # the endpoint's loads: F_z0, then F_z0 / 2
+        assert lat["in_Fz"][sweep, 0] == c["loads"][j] and lat["in_gamma"][sweep].max() == 0
+        np.testing.assert_allclose(alpha, lat["in_alpha"][sweep], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(c["fy"][j], lat["Fy"][sweep], rtol=1e-6, atol=1e-6)
+        np.testing.assert_allclose(c["mz"][j], lat["Mz"][sweep], rtol=1e-6, atol=1e-6)
+        k_ref = lon["in_kappa"][sweep]
         common = [(i, int(np.argmin(np.abs(k_ref - k)))) for i, k in enumerate(kappa)
                   if np.min(np.abs(k_ref - k)) < 1e-12]  # fmt: skip
         assert len(common) >= 25
         got = np.array([c["fx"][j][i] for i, _ in common])
-        np.testing.assert_allclose(got, refx["Fx[N]"][[r for _, r in common]], rtol=1e-6, atol=1e-6)
+        np.testing.assert_allclose(got, lon["Fx"][sweep][[r for _, r in common]],
+                                   rtol=1e-6, atol=1e-6)  # fmt: skip
     assert bob.get(f"/v1/tires/{tire['id']}/curves").status_code == 404
 
 
@@ -146,7 +132,7 @@ def finished_job(alice, base_tire) -> dict:
     }  # fmt: skip
     r = alice.post("/v1/jobs", json=spec)
     assert r.status_code in (201, 202), r.text
-    job = _wait_done(alice, r.json()["id"])
+    job = wait_for_job(alice, r.json()["id"], timeout_s=240.0)
     assert job["status"] == "COMPLETED", job
     return job
 
@@ -154,9 +140,7 @@ def finished_job(alice, base_tire) -> dict:
 def test_best_is_the_lowest_error_individual_and_its_table_sums_to_it(alice, bob, finished_job):
     jid = finished_job["id"]
     best = alice.get(f"/v1/jobs/{jid}/best").json()
-    rows = []
-    for g in alice.get(f"/v1/jobs/{jid}/generations").json():
-        rows += alice.get(f"/v1/jobs/{jid}/generations/{g['number']}/individuals").json()
+    rows = individuals(alice, jid)
     done = [r for r in rows if r["status"] == "DONE" and r["error"] is not None]
     assert best["individual"]["error"] == min(r["error"] for r in done)
     assert (

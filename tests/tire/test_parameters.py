@@ -56,3 +56,14 @@ def test_tile_repeat_take_replace_shapes():
     assert rep["PKY1"].tolist() == [1.0] * 4 + [2.0] * 4 + [3.0] * 4
     assert tiled.take([2, 0])["PKY1"].tolist() == [3.0, 1.0]
     assert tiled.row(1)["PKY1"] == 2.0 and base["PKY1"][0] != 2.0  # replace copies
+
+
+def test_concat_stacks_in_order_and_rejects_mixed_batches():
+    b = read_tir(MF61_TIR).to_batch().replace(PKY1=np.array([-10.0]))
+    c = read_tir(MF61_TIR).to_batch()
+    both = MFParameterBatch.concat([b, c, b])
+    assert both.size == 3 and both.version == b.version
+    assert both["PKY1"].tolist() == [-10.0, float(c["PKY1"][0]), -10.0]
+    assert set(both.values) == set(c.values)
+    with pytest.raises(ValueError, match="batch 1: MF 5.2"):
+        MFParameterBatch.concat([c, read_tir(MF52_TIR).to_batch()])

@@ -19,6 +19,7 @@ from sim.tire.cv_catalogue import get_cv
 from sim.tire.cv_translate import mf_to_cv
 from sim.tire.parameters import MFParameterBatch
 from sim.tire.tir_io import parse_tir
+from tests.api.server import wait_for_job
 from tests.paths import MF52_TIR, MF61_TIR
 from tests.ui.conftest import screenshot, sign_in
 
@@ -220,11 +221,7 @@ def test_cancel_button_stops_a_running_job(page, server, keys, alice_http):
     wait_until(page, "!!document.querySelector('#job-head [data-status=RUNNING]')", 60_000)
     wait_until(page, "!document.querySelector('#cancel-job').disabled")
     page.click("#cancel-job")
-    deadline = time.monotonic() + 10
-    while alice_http.get(f"/v1/jobs/{job_id}").json()["status"] not in ("CANCELLING",
-                                                                        "CANCELLED"):  # fmt: skip
-        assert time.monotonic() < deadline, "the click did not cancel the job"
-        time.sleep(0.1)
+    wait_for_job(alice_http, job_id, timeout_s=10, until={"CANCELLING", "CANCELLED"})
     wait_until(page, "!!document.querySelector('#job-head [data-status=CANCELLED]')", 30_000)
     assert alice_http.get(f"/v1/jobs/{job_id}").json()["status"] == "CANCELLED"
     assert page.is_disabled("#cancel-job") and page.is_disabled("#download-tir")
