@@ -65,5 +65,5 @@ def test_concat_stacks_in_order_and_rejects_mixed_batches():
     assert both.size == 3 and both.version == b.version
     assert both["PKY1"].tolist() == [-10.0, float(c["PKY1"][0]), -10.0]
     assert set(both.values) == set(c.values)
-    with pytest.raises(ValueError, match="batch 1: MF 5.2"):
+    with pytest.raises(ValueError, match=r"batch 1: MF 5\.2"):
         MFParameterBatch.concat([c, read_tir(MF52_TIR).to_batch()])
