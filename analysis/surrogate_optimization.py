@@ -154,19 +154,9 @@ class SimulatorEvaluator:
 
     def _specs(self, names: Sequence[str]) -> list:
         """Settings of the maneuvers ``names`` need plus the ramp steers calibrating them."""
-        from sim.maneuvers.catalogue import RampSteer
+        from sim.maneuvers.runner import maneuvers_for
 
-        wanted = {self.group(n) for n in names}
-        missing = wanted - {s.name for s in self.specs}
-        if missing:
-            raise ValueError(f"OMC need maneuver(s) not in the set: {', '.join(sorted(missing))}")
-        speeds = set()
-        for s in self.specs:
-            cal = s.calibration() if s.name in wanted else None
-            if cal is not None:
-                speeds.add(round(cal[0] * 3.6, 6))
-        return [s for s in self.specs if s.name in wanted
-                or (isinstance(s, RampSteer) and round(s.speed_kmh, 6) in speeds)]  # fmt: skip
+        return maneuvers_for(self.specs, {self.group(n) for n in names})
 
     def groups(self, names: Sequence[str]) -> set[str]:
         """Maneuvers a request for ``names`` runs (calibration ramps included)."""
@@ -377,7 +367,7 @@ def _cost_model(
     return grp, lambda req: {grp[n] for n in req}
 
 
-def _split(
+def split_omc(
     objective_names: Sequence[str],
     use: set[str],
     groups: Mapping[str, str],
@@ -482,7 +472,7 @@ def surrogate_optimize(
 
     def selection(m: TrainedMetaModel) -> tuple[list[str], list[str]]:
         use = forced if forced is not None else set(m.gated)
-        return _split(names, {n for n in use if n in m.models}, grp, runs)
+        return split_omc(names, {n for n in use if n in m.models}, grp, runs)
 
     sur, real = selection(model)
     initial_sur = tuple(sur)

@@ -68,6 +68,12 @@ class IndividualOut(BaseModel):
     reason: str | None
     attempt: int
     eval_s: float | None
+    scope: str | None = Field(
+        None, description="Surrogate jobs: 'partial' while only the real OMC are simulated"
+    )
+    meta_error: float | None = Field(
+        None, description="Surrogate jobs: the error the meta-model ranked this design by [%]"
+    )
 
 
 class EventOut(BaseModel):
@@ -102,6 +108,11 @@ class ResultOut(BaseModel):
     )
     analysis: dict[str, Any] | None = Field(
         None, description="A study's analysis (Sobol indices, or correlation matrices)"
+    )
+    surrogate: dict[str, Any] | None = Field(
+        None,
+        description="Surrogate-assisted jobs: OMC split, gate figures, simulation counts, "
+        "per-generation checks, and the best design's actual and meta-model error",
     )
 
 

@@ -30,13 +30,19 @@ _CACHE_SIZE = 8
 
 @dataclass(frozen=True)
 class BatchRequest:
-    """One batch: individuals ``ids`` of ``generation`` of ``job_id`` (and their genomes)."""
+    """One batch: individuals ``ids`` of ``generation`` of ``job_id`` (and their genomes).
+
+    ``scope`` is what the rows need: None every OMC of the job, ``"partial"`` only the
+    criteria of ``context["surrogate"]["real_omc"]`` (the maneuvers they need and the ramp
+    steers calibrating those); a batch has one scope.
+    """
 
     job_id: str
     generation: int
     ids: list[int]
     genomes: list[list[float]] = field(default_factory=list)
     context: dict | None = None
+    scope: str | None = None
 
 
 @dataclass
@@ -52,6 +58,7 @@ class BatchResult:
     eval_s: float
     worker: str = ""
     error: str | None = None  #: the whole batch failed (an exception); rows stay leased
+    scope: str | None = None  #: the request's; stored only on rows that still need it
 
 
 @dataclass(frozen=True)
@@ -92,13 +99,45 @@ def _rows(values: np.ndarray) -> list[list[float | None]]:
     return [[None if not math.isfinite(v) else float(v) for v in row] for row in values]
 
 
+def scope_omc(context: dict, scope: str | None) -> list[str]:
+    """The OMC an evaluation of ``scope`` simulates (module docstring of
+    :mod:`services.coordinator.surrogate`)."""
+    if scope is None:
+        return list(context["omc"])
+    if scope != "partial":
+        raise ValueError(f"scope: unknown '{scope}'")
+    sur = context.get("surrogate") or {}
+    if sur.get("real_omc") is None:
+        raise ValueError("scope 'partial': the job has no surrogate split yet")
+    return list(sur["real_omc"])
+
+
+def _evaluate_scope(
+    inp: SimulationInputs, x: np.ndarray, names: list[str]
+) -> tuple[np.ndarray, list, np.ndarray]:
+    """``(status, reasons, omc)`` of ``sim.evaluate`` for the OMC ``names`` only, scattered
+    into the job's OMC columns (NaN elsewhere)."""
+    from sim.evaluation import evaluate
+    from sim.maneuvers.runner import maneuvers_for
+    from sim.omc import get_omc
+
+    if names == inp.omc:
+        ev = evaluate(x, inp.base, inp.vehicle, inp.maneuvers, inp.omc, cv_names=inp.cv_names)
+        return ev.status, ev.reasons, ev.omc
+    specs = maneuvers_for(inp.maneuvers, {get_omc(n).maneuver for n in names})
+    ev = evaluate(x, inp.base, inp.vehicle, specs, names, cv_names=inp.cv_names)
+    omc = np.full((x.shape[0], len(inp.omc)), np.nan)
+    omc[:, [inp.omc.index(n) for n in names]] = ev.omc
+    return ev.status, ev.reasons, omc
+
+
 def evaluate_batch(request: BatchRequest) -> BatchResult:
     """Simulate the batch's genomes through the job's maneuvers in one ``sim.evaluate`` call.
 
     Individuals whose CVs are not realisable or whose simulation diverged or missed a
     criterion come back ``INVALID`` with the reason (their missing OMC are ``None``).
     """
-    from sim.evaluation import STATUS_OK, evaluate
+    from sim.evaluation import STATUS_OK
 
     t0 = time.perf_counter()
     worker = f"{os.uname().nodename}:{os.getpid()}"
@@ -106,23 +145,26 @@ def evaluate_batch(request: BatchRequest) -> BatchResult:
         if request.context is None:
             raise ValueError("evaluate_batch: the request carries no context")
         inp = simulation_inputs(request.job_id, request.context)
+        names = scope_omc(request.context, request.scope)
         x = np.asarray(request.genomes, dtype=float).reshape(len(request.ids), -1)
-        ev = evaluate(x, inp.base, inp.vehicle, inp.maneuvers, inp.omc, cv_names=inp.cv_names)
+        status, reasons, omc = _evaluate_scope(inp, x, names)
     except Exception as exc:  # reported, the rows stay leased and are retried on expiry
         return BatchResult(
             request.job_id, request.generation, list(request.ids), [], [], [],
             time.perf_counter() - t0, worker, f"{type(exc).__name__}: {exc}",
+            request.scope,
         )  # fmt: skip
-    ok = ev.status == STATUS_OK
+    ok = status == STATUS_OK
     return BatchResult(
         job_id=request.job_id,
         generation=request.generation,
         ids=list(request.ids),
-        omc=_rows(ev.omc),
+        omc=_rows(omc),
         statuses=[IndividualStatus.DONE if o else IndividualStatus.INVALID for o in ok],
-        reasons=[None if o else (r or "invalid") for o, r in zip(ok, ev.reasons, strict=True)],
+        reasons=[None if o else (r or "invalid") for o, r in zip(ok, reasons, strict=True)],
         eval_s=time.perf_counter() - t0,
         worker=worker,
+        scope=request.scope,
     )
 
 

@@ -1,8 +1,10 @@
 """Storing and leasing individuals: the writes both the coordinator and remote workers make.
 
 * :func:`store_batch_results` writes a batch's results **first-writer-wins**: a row is written
-  only while it is not final (DONE/INVALID/ABANDONED), so a batch delivered twice, or a late
-  result after a re-dispatch, never duplicates or overwrites anything. Fitness events are
+  only while it is not final (DONE/INVALID/ABANDONED/MODELED) and still needs the batch's
+  ``scope`` (a surrogate job re-opens partially evaluated rows for a full evaluation), so a
+  batch delivered twice, or a late result after a re-dispatch, never duplicates or overwrites
+  anything. Fitness events are
   appended in the same transaction once the job's error ranges are known.
 * :func:`claim_rows` is a worker's start of a batch: it takes over the rows that are still
   leased to the queue (or whose lease expired), counts the attempt, and abandons rows whose
@@ -58,7 +60,8 @@ def store_batch_results(db: Database, res: BatchResult) -> int:
             return 0
         objective = job.objective
         errors = None
-        if objective is not None and objective.get("ranges") is not None:
+        full = res.scope is None  # a partial evaluation has no error of its own
+        if full and objective is not None and objective.get("ranges") is not None:
             errors = objective_of(objective).error(omc_matrix(res.omc, len(objective["names"])))
         rows = {
             r.id: r
@@ -71,8 +74,8 @@ def store_batch_results(db: Database, res: BatchResult) -> int:
         per = res.eval_s / max(1, len(res.ids))
         for j, iid in enumerate(res.ids):
             r = rows.get(iid)
-            if r is None or r.status in FINAL_INDIVIDUAL:
-                continue  # the first writer won
+            if r is None or r.status in FINAL_INDIVIDUAL or r.scope != res.scope:
+                continue  # the first writer won, or the row now needs another evaluation
             r.omc = res.omc[j]
             r.status = res.statuses[j]
             r.reason = res.reasons[j]

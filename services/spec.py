@@ -122,11 +122,54 @@ class DesignVariable(_Strict):
         return self
 
 
+class GateSpec(_Strict):
+    """Thresholds of the meta-model's quality gate (:class:`analysis.metamodel.QualityGate`;
+    its docstring justifies the defaults). All must hold for an OMC to be modelled."""
+
+    min_r: float = Field(default=0.99, ge=0, le=1, description="Pearson R of predicted vs actual")
+    min_r2: float = Field(default=0.98, ge=0, le=1, description="R² of the predictions as they are")
+    max_nrmse: float = Field(default=0.03, gt=0, le=1, description="RMSE / the OMC's range")
+    slope_min: float = Field(default=0.95, gt=0, le=1)
+    slope_max: float = Field(default=1.05, ge=1, le=10)
+    max_abs_intercept_frac: float = Field(default=0.03, ge=0, le=1)
+    min_samples: int = Field(default=16, ge=4, le=100_000)
+    max_missing_frac: float = Field(default=0.1, ge=0, le=1)
+
+    def quality_gate(self):
+        from analysis.metamodel import QualityGate
+
+        d = self.model_dump()
+        return QualityGate(slope=(d.pop("slope_min"), d.pop("slope_max")), **d)
+
+
+class SurrogateSpec(_Strict):
+    """Surrogate-assisted optimization (:mod:`services.coordinator.surrogate`).
+
+    Generation 0 simulates a Sobol' DoE of ``doe_size`` designs; one ``model`` per OMC is
+    trained on it and ``folds``-fold cross-validated, and the quality gate
+    (:class:`analysis.metamodel.QualityGate`) picks the OMC it may stand in for. Every later
+    generation is ranked with the model; its best ``max(min_top_k, ⌈top_k_frac·n⌉)`` are
+    simulated, and if Kendall's τ between their model and real errors is below ``tau_min`` the
+    whole generation is simulated (fallback).
+    """
+
+    model: Literal["gp", "mlp"] = Field(default="gp", description="the regressor per OMC")
+    doe_size: int = Field(default=128, ge=16, le=4096, description="designs of the training DoE")
+    folds: int = Field(default=5, ge=2, le=20, description="cross-validation folds of the gate")
+    top_k_frac: float = Field(default=0.25, gt=0, le=1,
+                              description="share of each generation re-simulated")  # fmt: skip
+    min_top_k: int = Field(default=6, ge=2, le=1000, description="at least this many re-simulated")
+    tau_min: float = Field(default=0.85, ge=-1, le=1, description="Kendall-τ fallback threshold")
+    gate: GateSpec = Field(default_factory=GateSpec)
+
+
 class OptimizerSpec(_Strict):
-    """``strategy`` (ga | cmaes | de) and its settings (GA names as in ``ga.settings``)."""
+    """``strategy`` (ga | cmaes | de) and its settings (GA names as in ``ga.settings``);
+    ``surrogate`` switches on the meta-model-assisted loop (:class:`SurrogateSpec`)."""
 
     strategy: Literal["ga", "cmaes", "de"] = "ga"
     settings: dict[str, Any] = Field(default_factory=dict)
+    surrogate: SurrogateSpec | None = None
 
 
 #: Job kinds: an optimization, or an analysis of the design space (a *study*).
@@ -241,6 +284,8 @@ class JobSpec(_Strict):
         return self
 
     def _consistent_study(self, names: list[str]) -> JobSpec:
+        if self.optimizer.surrogate is not None:
+            raise ValueError("optimizer.surrogate: only for kind 'optimize'")
         if self.targets is not None or self.targets_from_tire is not None:
             raise ValueError(f"kind '{self.kind}': a study takes no 'targets' or "
                              "'targets_from_tire'")  # fmt: skip
@@ -327,6 +372,13 @@ class JobSpec(_Strict):
                 f"optimizer.settings: population × generations × maneuvers = {cost} exceeds "
                 f"the server's cap of {cap}"
             )
+        sur = self.optimizer.surrogate
+        if sur is not None and cost + sur.doe_size * len(self.maneuvers) > cap:
+            raise ValueError(
+                f"optimizer.surrogate.doe_size: the DoE's {sur.doe_size} designs take the job's "
+                f"cost to {cost + sur.doe_size * len(self.maneuvers)}, over the server's cap "
+                f"of {cap}"
+            )
 
 
 def vehicle_parameters(data: dict | str | None) -> VehicleParameters:
@@ -402,6 +454,9 @@ def resolve_spec(spec: JobSpec, lookup: TireLookup) -> dict:
         "cv_names": [d.cv for d in spec.design_variables],
         "lb": [float(d.lb) for d in spec.design_variables],
         "ub": [float(d.ub) for d in spec.design_variables],
+        "surrogate": None
+        if spec.optimizer.surrogate is None
+        else spec.optimizer.surrogate.model_dump(mode="json"),
     }
 
 

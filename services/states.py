@@ -22,13 +22,20 @@ class GenerationStatus(StrEnum):
 
 
 class IndividualStatus(StrEnum):
-    """PENDING → LEASED → DONE | INVALID (diverged/infeasible: penalty error) | ABANDONED."""
+    """PENDING → LEASED → DONE | INVALID (diverged/infeasible: penalty error) | ABANDONED.
+
+    A surrogate-assisted job (:mod:`services.coordinator.surrogate`) also has rows the
+    meta-model stood in for: ``MODELED`` (final; ``meta_error`` set, ``error`` None, ``omc``
+    holds only the criteria the simulator gave), and rows whose partial evaluation is followed
+    by a full one (DONE with ``scope='partial'`` → PENDING with ``scope`` None).
+    """
 
     PENDING = "PENDING"
     LEASED = "LEASED"
     DONE = "DONE"
     INVALID = "INVALID"
     ABANDONED = "ABANDONED"
+    MODELED = "MODELED"
 
 
 #: Jobs in these states never change again.
@@ -37,5 +44,10 @@ TERMINAL_JOB = frozenset({JobStatus.COMPLETED, JobStatus.FAILED, JobStatus.CANCE
 ACTIVE_JOB = frozenset({JobStatus.QUEUED, JobStatus.RUNNING, JobStatus.CANCELLING})
 #: Individuals whose result is final (first writer wins).
 FINAL_INDIVIDUAL = frozenset(
-    {IndividualStatus.DONE, IndividualStatus.INVALID, IndividualStatus.ABANDONED}
+    {
+        IndividualStatus.DONE,
+        IndividualStatus.INVALID,
+        IndividualStatus.ABANDONED,
+        IndividualStatus.MODELED,
+    }
 )

@@ -83,24 +83,30 @@ def evaluate_batch_task(job_id: str, generation: int, individual_ids: list[int])
         return 0
     with db.transaction() as s:
         context = s.get(Job, job_id).context
-    request = BatchRequest(
-        job_id, generation, [r.id for r in rows], [list(r.genome) for r in rows], context
-    )
-    beat = _Heartbeat(db, request.ids, owner, settings.lease_s)
+    scopes: dict[str | None, list] = {}
+    for r in rows:  # what each row needs now (a surrogate job re-opens rows for a full run)
+        scopes.setdefault(r.scope, []).append(r)
+    beat = _Heartbeat(db, [r.id for r in rows], owner, settings.lease_s)
     beat.start()
     try:
         delay = float(os.environ.get("TIREOPT_TEST_BATCH_DELAY_S", "0") or 0)
         if delay > 0:  # fault-injection tests: a batch that takes long enough to be killed
             time.sleep(delay)
-        result = evaluate_batch(request)
+        results = [
+            evaluate_batch(BatchRequest(job_id, generation, [r.id for r in part],
+                                        [list(r.genome) for r in part], context, scope))
+            for scope, part in scopes.items()
+        ]  # fmt: skip
     finally:
         beat.halt.set()
         beat.join(timeout=5)
-    if result.error is not None:  # leave the rows leased: they are retried on expiry
-        log.warning("batch failed: %s", result.error,
-                    extra={"job_id": job_id, "generation": generation})  # fmt: skip
-        return 0
-    written = store_batch_results(db, result)
+    written = 0
+    for result in results:
+        if result.error is not None:  # leave the rows leased: they are retried on expiry
+            log.warning("batch failed: %s", result.error,
+                        extra={"job_id": job_id, "generation": generation})  # fmt: skip
+            continue
+        written += store_batch_results(db, result)
     notify_done(job_id)
     log.info("stored %d of %d results", written, len(rows),
              extra={"job_id": job_id, "generation": generation})  # fmt: skip

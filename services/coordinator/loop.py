@@ -36,6 +36,7 @@ from sqlalchemy.orm import Session
 from ga.base import SettingsError
 from ga.factory import make_optimizer, optimizer_from_json
 from services.config import Settings
+from services.coordinator import surrogate as sg
 from services.db.engine import Database
 from services.db.events import append_event, append_events
 from services.db.models import Generation, Individual, Job, utcnow
@@ -95,6 +96,7 @@ class Coordinator:
         self.on_generation = on_generation
         self.id = f"coordinator-{uuid.uuid4().hex[:12]}"
         self._stop = threading.Event()
+        self.models = sg.ModelCache()  #: meta-models of surrogate-assisted jobs
 
     # ------------------------------------------------------------------ life cycle
     def start(self) -> None:
@@ -203,6 +205,7 @@ class Coordinator:
         with self.db.transaction() as s:
             job = s.get(Job, job_id)
             status = job.status
+            assisted = (job.context or {}).get("surrogate") is not None
         try:
             if status == JobStatus.QUEUED:
                 self._begin(job_id)
@@ -212,7 +215,8 @@ class Coordinator:
                 return True
             if status == JobStatus.RUNNING:
                 busy = self._reclaim(job_id)
-                busy |= self._advance(job_id)
+                model = self.models.ensure(self.db, job_id) if assisted else None
+                busy |= self._advance(job_id, model)
                 busy |= self._dispatch(job_id)
                 return busy
         except _JobFailedError as exc:
@@ -246,6 +250,7 @@ class Coordinator:
 
             x = sample(spec.kind, context["lb"], context["ub"], spec.study.n, spec.seed)
             state = json.dumps({"strategy": "study", "kind": spec.kind})
+            phase = None
         else:
             try:
                 opt = make_optimizer(
@@ -254,7 +259,10 @@ class Coordinator:
                 )  # fmt: skip
             except SettingsError as exc:
                 raise _JobFailedError(f"optimizer.settings: {exc}") from None
-            x = opt.ask()
+            if context.get("surrogate") is not None:  # generation 0: the DoE, not asked
+                x, phase = sg.doe_designs(context, spec.seed), sg.DOE
+            else:
+                x, phase = opt.ask(), None
             state = opt.to_json()
         with self.db.transaction() as s:
             job = s.get(Job, job_id, with_for_update=True)
@@ -264,19 +272,28 @@ class Coordinator:
             job.context = context
             job.status = JobStatus.RUNNING
             job.started_at = utcnow()
-            self._insert_generation(s, job, 0, x, state)
+            self._insert_generation(s, job, 0, x, state, phase)
             payload = {"status": JobStatus.RUNNING}
             if dropped:
                 payload["dropped_omc"] = dropped
             append_event(s, job_id, "status", payload)
         log.info("job %s started", job_id)
 
-    def _insert_generation(self, s: Session, job: Job, number: int, x: np.ndarray, state: str):
+    def _insert_generation(self, s: Session, job: Job, number: int, x: np.ndarray, state: str,
+                           phase: str | None = None) -> None:  # fmt: skip
+        """Generation ``number`` with its rows; ``phase``: a surrogate job's (sg module)."""
+        n = len(x)
         s.add(Generation(
-            job_id=job.id, number=number, status=GenerationStatus.EVALUATING, size=len(x),
+            job_id=job.id, number=number, status=GenerationStatus.EVALUATING, size=n,
             optimizer_state=state,
+            surrogate=None if phase is None else {
+                "phase": phase, "full": n if phase in (sg.DOE, sg.REAL) else 0,
+                "partial": n if phase == sg.PARTIAL else 0,
+            },
         ))  # fmt: skip
         names = job.context["cv_names"]
+        status = IndividualStatus.MODELED if phase == sg.MODELED else IndividualStatus.PENDING
+        scope = "partial" if phase == sg.PARTIAL else None
         s.add_all(
             Individual(
                 job_id=job.id,
@@ -284,8 +301,9 @@ class Coordinator:
                 index=i,
                 genome=[float(v) for v in row],
                 cvs={n: float(v) for n, v in zip(names, row, strict=True)},
-                status=IndividualStatus.PENDING,
+                status=status,
                 attempt=0,
+                scope=scope,
             )
             for i, row in enumerate(x)
         )
@@ -348,8 +366,12 @@ class Coordinator:
             append_events(s, job_id, events)
         return True
 
-    def _advance(self, job_id: str) -> bool:
-        """Tell the optimizer when the current generation has no open individual left."""
+    def _advance(self, job_id: str, model=None) -> bool:
+        """Tell the optimizer when the current generation has no open individual left.
+
+        ``model``: a surrogate-assisted job's meta-model when its phase needs it
+        (:meth:`services.coordinator.surrogate.ModelCache.ensure`).
+        """
         with self.db.transaction() as s:
             job = s.get(Job, job_id, with_for_update=True)
             if job.status != JobStatus.RUNNING:
@@ -384,41 +406,126 @@ class Coordinator:
                 return True
             if gen.number == 0 and job.objective.get("ranges") is None:
                 job.objective = complete_ranges(job.objective, omc)
+            phase = (gen.surrogate or {}).get("phase")
+            if phase in sg.NEEDS_MODEL and model is None:
+                return False  # the model is fitted outside this transaction first
+            if phase in (sg.PARTIAL, sg.MODELED):
+                sg.rank_generation(s, job, gen, rows, omc, model)
+                return True
+            if phase in (sg.CHECK, sg.FALLBACK):
+                summary = self._tell_checked(s, job, gen, rows, omc, events)
+                append_events(s, job_id, events)
+                if summary is not None and self.on_generation is not None:
+                    self.on_generation(job_id, summary)
+                return True
             err = objective_of(job.objective).error(omc)
             for r, e in zip(rows, err, strict=True):
                 if r.error is None:  # generation 0 (ranges were unknown) or abandoned
                     r.error = float(e)
                     events.append(("individual", individual_payload(r)))
-            opt = optimizer_from_json(gen.optimizer_state)
-            # the wall-clock criterion (max_wall_s) counts the job's time, evaluations included
-            opt._elapsed = (utcnow() - (job.started_at or job.created_at)).total_seconds()
-            opt.tell(fitness=err, omc=omc)
-            rec = opt.history[-1] if getattr(opt, "history", None) else None
-            gen.status = GenerationStatus.EVALUATED
-            gen.evaluated_at = utcnow()
-            gen.best_error = float(np.min(err))
-            gen.median_error = float(np.median(err))
-            gen.mutation_rate = None if rec is None else rec.mutation_rate
-            summary = {
-                "generation": gen.number, "size": gen.size, "best_error": gen.best_error,
-                "median_error": gen.median_error, "mutation_rate": gen.mutation_rate,
-                "best_so_far": None if rec is None else rec.best_error,
-                "evaluations": job.evaluations,
-            }  # fmt: skip
-            events.append(("generation", summary))
-            if opt.done:
-                job.status = JobStatus.COMPLETED
-                job.finished_at = utcnow()
-                job.result = self._result(s, job, JobStatus.COMPLETED, opt.stop_reason)
-                events.append(("status", {"status": JobStatus.COMPLETED,
-                                          "best_error": job.result["best_error"]}))  # fmt: skip
+            if phase == sg.DOE:
+                summary = self._finish_doe(s, job, gen, err, model, events)
             else:
-                x = opt.ask()
-                self._insert_generation(s, job, gen.number + 1, x, opt.to_json())
+                summary = self._tell(s, job, gen, err, omc, events)
             append_events(s, job_id, events)
         if self.on_generation is not None:
             self.on_generation(job_id, summary)
         return True
+
+    def _tell(self, s: Session, job: Job, gen: Generation, err: np.ndarray, omc: np.ndarray,
+              events: list, best_error: float | None = None) -> dict:  # fmt: skip
+        """Tell the optimizer generation ``gen``'s errors; store the next generation or the
+        result. ``best_error``: the generation's best simulated error (default min ``err``)."""
+        opt = optimizer_from_json(gen.optimizer_state)
+        # the wall-clock criterion (max_wall_s) counts the job's time, evaluations included
+        opt._elapsed = (utcnow() - (job.started_at or job.created_at)).total_seconds()
+        opt.tell(fitness=err, omc=omc)
+        rec = opt.history[-1] if getattr(opt, "history", None) else None
+        gen.status = GenerationStatus.EVALUATED
+        gen.evaluated_at = utcnow()
+        gen.best_error = float(np.min(err)) if best_error is None else best_error
+        gen.median_error = float(np.median(err))
+        gen.mutation_rate = None if rec is None else rec.mutation_rate
+        summary = {
+            "generation": gen.number, "size": gen.size, "best_error": gen.best_error,
+            "median_error": gen.median_error, "mutation_rate": gen.mutation_rate,
+            "best_so_far": None if rec is None else rec.best_error,
+            "evaluations": job.evaluations,
+        }  # fmt: skip
+        events.append(("generation", summary))
+        if opt.done:
+            job.status = JobStatus.COMPLETED
+            job.finished_at = utcnow()
+            job.result = self._result(s, job, JobStatus.COMPLETED, opt.stop_reason)
+            events.append(("status", {"status": JobStatus.COMPLETED,
+                                      "best_error": job.result["best_error"]}))  # fmt: skip
+        else:
+            x = opt.ask()
+            phase = None if job.context.get("surrogate") is None else sg.first_phase(job.context)
+            self._insert_generation(s, job, gen.number + 1, x, opt.to_json(), phase)
+        return summary
+
+    def _finish_doe(self, s: Session, job: Job, gen: Generation, err: np.ndarray, model,
+                    events: list) -> dict:  # fmt: skip
+        """A surrogate job's DoE is simulated: split the OMC by the gate, ask generation 1.
+
+        The optimizer is not told the DoE (it starts as in a plain run of the same seed).
+        """
+        names = list(job.objective["names"])
+        accepted = {n for n in model.gated if n in names and n in model.models}
+        sur_omc, real_omc = sg.split(job.context, names, accepted)
+        job.context = {**job.context, "surrogate": {
+            **job.context["surrogate"], "surrogate_omc": sur_omc, "real_omc": real_omc,
+            "quality": sg.gate_report(model),
+        }}  # fmt: skip
+        gen.status = GenerationStatus.EVALUATED
+        gen.evaluated_at = utcnow()
+        gen.best_error = float(np.min(err))
+        gen.median_error = float(np.median(err))
+        summary = {
+            "generation": gen.number, "size": gen.size, "best_error": gen.best_error,
+            "median_error": gen.median_error, "mutation_rate": None,
+            "best_so_far": gen.best_error, "evaluations": job.evaluations,
+        }  # fmt: skip
+        events.append(("generation", summary))
+        opt = optimizer_from_json(gen.optimizer_state)
+        x = opt.ask()
+        self._insert_generation(s, job, 1, x, opt.to_json(), sg.first_phase(job.context))
+        return summary
+
+    def _tell_checked(self, s: Session, job: Job, gen: Generation, rows: list,
+                      omc: np.ndarray, events: list) -> dict | None:  # fmt: skip
+        """``check``/``fallback`` complete: τ decides (module docstring of the sg module)."""
+        sur = job.context["surrogate"]
+        top = gen.surrogate["top"]
+        if gen.surrogate["phase"] == sg.CHECK:
+            tau = sg.check_generation(gen, rows, sur)
+            if math.isfinite(tau) and tau >= float(sur["tau_min"]):
+                told = sg.told_errors(gen, rows)
+                mixed = np.array(
+                    [[np.nan if v is None else v for v in (r.meta_omc or [])] for r in rows],
+                    dtype=float,
+                )
+                real_rows = set(top)
+                for i, r in enumerate(rows):
+                    if i in real_rows:
+                        mixed[i] = omc[i]
+                    else:
+                        r.status = IndividualStatus.MODELED
+                k = len(top)
+                gen.surrogate = {**gen.surrogate, "mode": "surrogate", "tau": tau,
+                                 "full": k, "modeled": len(rows) - k}  # fmt: skip
+                best = float(min(rows[i].error for i in top))
+                return self._tell(s, job, gen, told, mixed, events, best_error=best)
+            rest = [i for i in range(len(rows)) if i not in set(top)]
+            for i in rest:
+                sg.reopen(rows[i])
+            gen.surrogate = {**gen.surrogate, "phase": sg.FALLBACK, "tau": tau,
+                             "full": len(rows)}  # fmt: skip
+            return None
+        err = np.array([r.error for r in rows], dtype=float)  # all simulated in full
+        gen.surrogate = {**gen.surrogate, "mode": sg.FALLBACK}
+        return self._tell(s, job, gen, err, omc, events)
 
     def _finish_study(self, s: Session, job: Job, gen: Generation, rows: list, omc: np.ndarray,
                       events: list) -> dict:  # fmt: skip
@@ -481,11 +588,14 @@ class Coordinator:
                 "generation": best.generation, "index": best.index, "genome": best.genome,
                 "omc": best.omc, "error": best.error,
             }  # fmt: skip
-        return build_result(
+        result = build_result(
             status=status, context=job.context, objective=job.objective, best=best_d,
             stop_reason=stop_reason, generations=int(gens or 0), evaluations=job.evaluations,
             wall_s=wall,
         )  # fmt: skip
+        if job.context and job.context.get("surrogate") is not None:
+            result["surrogate"] = sg.summary(s, job, best, self.models.get(job.id))
+        return result
 
     def _dispatch(self, job_id: str) -> bool:
         """Lease the PENDING individuals of the current generation in batches and submit."""
@@ -508,6 +618,8 @@ class Coordinator:
                     Generation.job_id == job_id, Generation.number == pending[0].generation
                 )
             )  # fmt: skip
+            if job.context.get("surrogate") is not None:  # phases re-open a few rows at a time
+                gen_size = len(pending)
             per_batch = max(
                 1,
                 math.ceil(gen_size / (self.executor.slots * self.settings.batches_per_worker)),
@@ -524,7 +636,14 @@ class Coordinator:
                 if ex.attempts_at_dispatch:
                     ind.attempt += 1
                     ind.started_at = now
-            batches = [pending[i : i + per_batch] for i in range(0, len(pending), per_batch)]
+            groups: dict[tuple[int, str | None], list[Individual]] = {}
+            for ind in pending:  # a batch has one generation and one scope
+                groups.setdefault((ind.generation, ind.scope), []).append(ind)
+            batches = [
+                rows[i : i + per_batch]
+                for rows in groups.values()
+                for i in range(0, len(rows), per_batch)
+            ]
             requests = [
                 BatchRequest(
                     job_id,
@@ -532,6 +651,7 @@ class Coordinator:
                     [r.id for r in b],
                     [list(r.genome) for r in b] if self.executor.needs_payload else [],
                     job.context if self.executor.needs_payload else None,
+                    b[0].scope,
                 )
                 for b in batches
             ]

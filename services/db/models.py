@@ -153,6 +153,9 @@ class Generation(Base):
     best_error: Mapped[float | None] = mapped_column(Float, nullable=True)
     median_error: Mapped[float | None] = mapped_column(Float, nullable=True)
     mutation_rate: Mapped[float | None] = mapped_column(Float, nullable=True)
+    #: Surrogate-assisted jobs: the generation's phase and check (``services.coordinator.
+    #: surrogate``); None for every other job.
+    surrogate: Mapped[dict | None] = mapped_column(JSON, nullable=True)
     created_at: Mapped[datetime] = mapped_column(UTCDateTime(), default=utcnow)
     evaluated_at: Mapped[datetime | None] = mapped_column(UTCDateTime(), nullable=True)
 
@@ -163,7 +166,12 @@ class Individual(Base):
     ``genome`` is the design vector the optimizer asked for (SI, order of the job's design
     variables), ``cvs`` the same as ``{name: value}``. ``omc`` is a list in the order of the
     job's OMC names with ``None`` for a missing criterion. Results are first-writer-wins: a
-    result is written only while the row is not DONE/INVALID/ABANDONED.
+    result is written only while the row is not DONE/INVALID/ABANDONED/MODELED.
+
+    Surrogate-assisted jobs: ``scope`` is what an evaluation of the row simulates (None: every
+    OMC of the job; ``"partial"``: only the job's ``context.surrogate.real_omc``, the other
+    columns stay None); ``meta_error`` and ``meta_omc`` are the meta-model's ranking error and
+    its OMC (simulated where the simulator gave them, predicted otherwise).
     """
 
     __tablename__ = "individuals"
@@ -188,6 +196,9 @@ class Individual(Base):
     started_at: Mapped[datetime | None] = mapped_column(UTCDateTime(), nullable=True)
     finished_at: Mapped[datetime | None] = mapped_column(UTCDateTime(), nullable=True)
     eval_s: Mapped[float | None] = mapped_column(Float, nullable=True)
+    scope: Mapped[str | None] = mapped_column(String(16), nullable=True)
+    meta_error: Mapped[float | None] = mapped_column(Float, nullable=True)
+    meta_omc: Mapped[list | None] = mapped_column(JSON, nullable=True)
 
 
 class JobEvent(Base):

@@ -18,9 +18,11 @@ from services.executors.base import Executor
 
 
 def task_id(request: BatchRequest) -> str:
-    """Deterministic id of a batch: job, generation and its individual ids."""
+    """Deterministic id of a batch: job, generation, its individual ids and scope (a surrogate
+    job evaluates the same rows partially, then in full: two distinct batches)."""
     digest = hashlib.sha256(",".join(map(str, request.ids)).encode()).hexdigest()[:16]
-    return f"eval-{request.job_id}-g{request.generation}-{digest}"
+    scope = "" if request.scope is None else f"-{request.scope}"
+    return f"eval-{request.job_id}-g{request.generation}{scope}-{digest}"
 
 
 class CeleryExecutor(Executor):

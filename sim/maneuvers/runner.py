@@ -44,6 +44,34 @@ def resolve(maneuvers: Sequence[ManeuverSpec]) -> list[ManeuverSettings]:
     return out
 
 
+def maneuvers_for(
+    specs: Sequence[ManeuverSettings], groups: set[str] | Sequence[str]
+) -> list[ManeuverSettings]:
+    """The settings of ``specs`` a request for the maneuvers ``groups`` runs, in set order.
+
+    Maneuvers whose amplitude is calibrated on a ramp steer (step steer, single sine,
+    frequency response) bring the set's ramp steer at their speed with them: without it
+    :func:`run_maneuvers` would calibrate on a default ramp and give other values, so a subset
+    gives the same OMC as the whole set.
+
+    Raises
+    ------
+    ValueError
+        A requested maneuver is not in ``specs``.
+    """
+    wanted = set(groups)
+    missing = wanted - {s.name for s in specs}
+    if missing:
+        raise ValueError(f"OMC need maneuver(s) not in the set: {', '.join(sorted(missing))}")
+    speeds = set()
+    for s in specs:
+        cal = s.calibration() if s.name in wanted else None
+        if cal is not None:
+            speeds.add(round(cal[0] * 3.6, 6))
+    return [s for s in specs if s.name in wanted
+            or (isinstance(s, RampSteer) and round(s.speed_kmh, 6) in speeds)]  # fmt: skip
+
+
 def _simulate(tires: TireSet, vehicle: VehicleParameters, m: ManeuverSettings, dt_scale: float,
               amplitude: np.ndarray | None = None,
               record: tuple[str, ...] = SIGNAL_NAMES) -> ManeuverRun:  # fmt: skip

@@ -66,6 +66,13 @@ def test_valid_spec_fills_catalogue_bounds_and_objective():
         ({"optimizer": {"strategy": "ga", "settings": {"bits": 0}}}, "bits"),
         ({"optimizer": {"strategy": "ga", "settings": {"popsize": 3}}}, "popsize"),
         ({"optimizer": {"strategy": "simplex"}}, "strategy"),
+        ({"optimizer": {"surrogate": {"doe_size": 8}}}, "optimizer.surrogate.doe_size"),
+        ({"optimizer": {"surrogate": {"model": "svm"}}}, "optimizer.surrogate.model"),
+        ({"optimizer": {"surrogate": {"tau_min": 2}}}, "optimizer.surrogate.tau_min"),
+        ({"optimizer": {"surrogate": {"top_k_frac": 0}}}, "optimizer.surrogate.top_k_frac"),
+        ({"optimizer": {"surrogate": {"min_top_k": 1}}}, "optimizer.surrogate.min_top_k"),
+        ({"optimizer": {"surrogate": {"refit": True}}}, "optimizer.surrogate.refit"),
+        ({"optimizer": {"surrogate": {"gate": {"min_r": 1.5}}}}, "optimizer.surrogate.gate.min_r"),
         ({"base_tire": {}}, "exactly one of 'tire_id' or 'tir'"),
         ({"vehicle": {"mass": -1}}, "vehicle.mass"),
         ({"seed": -1}, "seed"),
@@ -105,6 +112,28 @@ def test_cost_cap(monkeypatch):
     assert "1200" in msg and "cap of 1000" in msg
 
 
+def test_surrogate_doe_counts_against_the_cost_cap(monkeypatch):
+    """The DoE's simulations are part of the job's cost: a DoE over the cap is refused."""
+    from services.config import get_settings
+
+    get_settings.cache_clear()
+    monkeypatch.setenv("TIREOPT_MAX_JOB_COST", "1000")
+    try:
+        opt = {"settings": {"pop0": 20, "pop_min": 10, "max_generations": 20}}
+        JobSpec.model_validate(_spec(optimizer=opt))  # 800: fits
+        msg = _message(_spec(optimizer={**opt, "surrogate": {"doe_size": 128}}))
+    finally:
+        get_settings.cache_clear()
+    assert "optimizer.surrogate.doe_size" in msg and "1056" in msg and "cap of 1000" in msg
+
+
+def test_surrogate_is_only_for_optimizations():
+    """A study has no optimizer loop for a meta-model to assist."""
+    data = _spec(kind="correlation", optimizer={"surrogate": {}})
+    data.pop("targets")
+    assert "optimizer.surrogate: only for kind 'optimize'" in _message(data)
+
+
 def test_resolve_rejects_garbage_tir_naming_the_line():
     spec = JobSpec.model_validate(_spec(base_tire={"tir": "[MODEL]\nFITTYP = 61\nthis is not\n"}))
     with pytest.raises(SpecError) as info:
@@ -128,4 +157,5 @@ def test_resolve_freezes_the_context():
     assert ctx["omc"] == ["dbeta_day", "step_yaw_response_time"]
     assert ctx["maneuvers"] == [["ramp_steer", {}], ["step_steer", {}]]
     assert ctx["vehicle"]["mass"] > 0
+    assert ctx["surrogate"] is None  # no meta-model unless asked for
     json.dumps(ctx)  # storable

@@ -1,0 +1,308 @@
+"""Surrogate-assisted jobs (``optimizer.surrogate``) through the real coordinator and executors.
+
+Reference: :func:`library_run` runs the same case with the analysis library only -- the DoE
+simulated by ``sim.evaluate``, the model fitted by ``analysis.metamodel.fit_metamodel`` and
+``analysis.surrogate_optimization.surrogate_optimize`` driving CMA-ES with the simulator -- no
+database, executor, phase rows or batching. The service must take the same decisions
+(per-generation mode and Kendall τ) and end with the same best design.
+
+The case: ramp steer (its criteria stand-ins for the meta-model) plus straight braking, whose
+``braking_lateral_drift`` the gate rejects, so braking is simulated for every design (the
+``partial`` phase) while the ramp steer runs only for the best k per generation.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from sqlalchemy import select
+
+from services.config import Settings
+from services.coordinator import Coordinator
+from services.db.engine import Database
+from services.db.migrate import ensure_schema
+from services.db.models import Generation, Individual, Job, JobEvent
+from services.evaluation import BatchResult
+from services.executors import LocalExecutor
+from services.jobs import create_job
+from services.security import create_key
+from services.spec import JobSpec, resolve_spec
+from services.states import IndividualStatus, JobStatus
+from tests.paths import MF61_TIR, MF62_TIR
+
+RAMP = ["beta_delta_4", "delta_h_4", "dbeta_day", "understeer_gradient", "yaw_gain_ramp"]
+BRAKING = ["stopping_distance", "mfdd", "braking_lateral_drift"]
+SURROGATE = {"doe_size": 32, "model": "gp", "min_top_k": 4, "top_k_frac": 0.25, "tau_min": 0.85}
+SPEC = {
+    "base_tire": {"tir": MF62_TIR.read_text()},
+    "maneuvers": [{"name": "ramp_steer"}, {"name": "straight_braking"}],
+    "targets_from_tire": {"tire": {"tir": MF61_TIR.read_text()}, "omc": RAMP + BRAKING},
+    "design_variables": [
+        {"cv": "ky_nom", "lb": 1.1e5, "ub": 1.6e5},
+        {"cv": "mu_y_nom", "lb": 0.9, "ub": 1.15},
+        {"cv": "mu_x_nom", "lb": 1.0, "ub": 1.4},
+    ],
+    "optimizer": {
+        "strategy": "cmaes",
+        "settings": {"popsize": 12, "max_generations": 6, "derivative_tol": 0.0},
+        "surrogate": SURROGATE,
+    },
+    "seed": 3,
+}
+
+
+def library_run(data: dict):
+    """The same case through ``sim``/``analysis`` only (the independent reference)."""
+    from analysis.metamodel import fit_metamodel
+    from analysis.studies import sample
+    from analysis.surrogate_optimization import SimulatorEvaluator, surrogate_optimize
+    from ga.base import Objective
+    from sim.evaluation import evaluate
+    from sim.maneuvers.runner import resolve
+    from sim.tire.parameters import MFParameterBatch
+    from sim.vehicle.parameters import VehicleParameters
+
+    spec = JobSpec.model_validate(data)
+    ctx = resolve_spec(spec, lambda _id: None)
+    vehicle = VehicleParameters.model_validate(ctx["vehicle"])
+    maneuvers = resolve([(n, s) for n, s in ctx["maneuvers"]])
+    names = ctx["omc"]
+    target = evaluate(MFParameterBatch.from_dict(ctx["target_tire"]["parameters"]), None,
+                      vehicle, maneuvers, names)  # fmt: skip
+    base = MFParameterBatch.from_dict(ctx["base_tire"]["parameters"])
+    sur = spec.optimizer.surrogate
+    X = sample("metamodel", ctx["lb"], ctx["ub"], sur.doe_size, spec.seed)
+    Y = evaluate(X, base, vehicle, maneuvers, names, cv_names=ctx["cv_names"]).omc
+    model = fit_metamodel(X, Y, ctx["cv_names"], names, kind=sur.model, lb=ctx["lb"],
+                          ub=ctx["ub"], k=sur.folds, seed=spec.seed)  # fmt: skip
+    objective = Objective.create(target.omc[0], names=names)
+    res = surrogate_optimize(
+        objective, spec.design_space(), model,
+        SimulatorEvaluator(base, ctx["cv_names"], ctx["maneuvers"], vehicle),
+        spec.optimizer.strategy, spec.optimizer.settings, spec.seed,
+        top_k_frac=sur.top_k_frac, min_top_k=sur.min_top_k, tau_min=sur.tau_min,
+    )  # fmt: skip
+    doe_err = objective.with_ranges_from(Y).error(Y)
+    return res, model, doe_err
+
+
+@pytest.fixture(scope="module")
+def reference():
+    return library_run(SPEC)
+
+
+@pytest.fixture(scope="module")
+def executor():
+    ex = LocalExecutor(2)
+    yield ex
+    ex.close()
+
+
+@pytest.fixture
+def service(tmp_path):
+    url = f"sqlite:///{tmp_path / 'svc.db'}"
+    ensure_schema(url)
+    db = Database(url)
+    with db.transaction() as s:
+        create_key(s, "alice")
+    yield db, Settings(database_url=url, workers=2, poll_s=0.02)
+    db.dispose()
+
+
+def _submit(db, settings, data=SPEC) -> str:
+    with db.transaction() as s:
+        return create_job(s, 1, JobSpec.model_validate(data), settings).id
+
+
+def _load(db, job_id):
+    with db.transaction() as s:
+        job = s.get(Job, job_id)
+        rows = list(s.scalars(select(Individual).where(Individual.job_id == job_id)
+                              .order_by(Individual.generation, Individual.index)))  # fmt: skip
+        gens = list(s.scalars(select(Generation).where(Generation.job_id == job_id)
+                              .order_by(Generation.number)))  # fmt: skip
+        events = list(s.scalars(select(JobEvent).where(JobEvent.job_id == job_id)
+                                .order_by(JobEvent.seq)))  # fmt: skip
+        s.expunge_all()
+    return job, rows, gens, events
+
+
+def _assert_matches_library(job: Job, gens: list[Generation], reference) -> None:
+    res, model, doe_err = reference
+    result = job.result
+    sur = result["surrogate"]
+    # the split: the gate's verdicts, whole maneuvers only
+    assert sur["surrogate_omc"] == RAMP
+    assert sur["real_omc"] == BRAKING
+    assert not model.verdicts["braking_lateral_drift"].accepted
+    # the same decision in every generation (generation 0 is the DoE)
+    modes = [g.surrogate.get("mode") for g in gens[1:]]
+    assert modes == [h.mode for h in res.history]
+    taus = [g.surrogate.get("tau", math.nan) for g in gens[1:]]
+    np.testing.assert_allclose(taus, [h.tau for h in res.history], rtol=1e-9)
+    # the best simulated design: the library's, or a DoE point if one was better
+    expected = min(res.actual_error, float(np.min(doe_err)))
+    assert result["best_error"] == pytest.approx(expected, rel=1e-9)
+    if res.actual_error < float(np.min(doe_err)):
+        np.testing.assert_allclose(list(result["cvs"].values()), res.best_x, rtol=1e-9)
+        assert sur["metamodel_error"] == pytest.approx(res.metamodel_error, rel=1e-6)
+    # full simulations: the DoE + the library's count (whose final confirmation is one more)
+    assert sur["real_evaluations"] == SURROGATE["doe_size"] + res.real_evaluations - 1
+    assert sur["fallbacks"] == res.fallbacks
+
+
+def test_surrogate_job_takes_the_library_decisions(service, executor, reference):
+    """Same seed, same spec: the service ranks, checks and falls back as the library does, and
+    its best individual is a design the simulator gave that error for."""
+    from ga.base import Objective
+    from sim.evaluation import evaluate
+    from sim.maneuvers.runner import resolve
+    from sim.tire.parameters import MFParameterBatch
+    from sim.vehicle.parameters import VehicleParameters
+
+    db, settings = service
+    job_id = _submit(db, settings)
+    status = Coordinator(db, executor, settings).run_until_finished(job_id, timeout_s=300)
+    job, rows, gens, events = _load(db, job_id)
+    assert status == JobStatus.COMPLETED, job.error_message
+    _assert_matches_library(job, gens, reference)
+    assert {"surrogate", "fallback"} >= {g.surrogate.get("mode") for g in gens[1:]}
+    assert any(g.surrogate.get("mode") == "surrogate" for g in gens)
+
+    n, k = SPEC["optimizer"]["settings"]["popsize"], SURROGATE["min_top_k"]
+    for g in gens[1:]:
+        mine = [r for r in rows if r.generation == g.number]
+        assert len(mine) == n and g.surrogate["partial"] == n
+        simulated = [r for r in mine if r.error is not None]
+        modeled = [r for r in mine if r.status == IndividualStatus.MODELED]
+        assert all(r.meta_error is not None for r in mine)
+        assert all(r.scope is None for r in simulated)  # re-opened: simulated in full
+        assert all(r.scope == "partial" for r in modeled)  # braking only
+        if g.surrogate["mode"] == "surrogate":
+            assert len(simulated) == k and len(modeled) == n - k
+            assert sorted(r.index for r in simulated) == sorted(g.surrogate["top"])
+            # the model ranked them first
+            cut = max(r.meta_error for r in simulated)
+            assert all(r.meta_error >= cut for r in modeled)
+        else:
+            assert len(simulated) == n and not modeled
+        for r in modeled:  # the simulator gave braking, the model the ramp steer
+            assert r.error is None
+            assert all(r.omc[j] is None for j in range(len(RAMP)))
+            assert all(v is not None for v in r.omc[len(RAMP) :])
+            assert r.meta_omc[len(RAMP) :] == r.omc[len(RAMP) :]
+
+    # the best individual is simulated in full; re-simulated here, the same error
+    best = min((r for r in rows if r.error is not None), key=lambda r: r.error)
+    assert best.status == IndividualStatus.DONE and best.scope is None
+    assert job.result["best_error"] == best.error
+    ctx = job.context
+    again = evaluate(np.array([best.genome]), MFParameterBatch.from_dict(
+        ctx["base_tire"]["parameters"]), VehicleParameters.model_validate(ctx["vehicle"]),
+        resolve([(m, s) for m, s in ctx["maneuvers"]]), ctx["omc"],
+        cv_names=ctx["cv_names"]).omc  # fmt: skip
+    objective = Objective.create(job.objective["targets"], names=ctx["omc"],
+                                 ranges=job.objective["ranges"])  # fmt: skip
+    assert objective.error(again)[0] == pytest.approx(best.error, rel=1e-9)
+    assert job.result["surrogate"]["actual_error"] == best.error
+    assert math.isfinite(job.result["surrogate"]["metamodel_error"])
+
+    # each simulated fitness is announced exactly once; model-only rows are not
+    assert [e.seq for e in events] == list(range(1, len(events) + 1))
+    announced = [(e.payload["generation"], e.payload["index"])
+                 for e in events if e.kind == "individual"]  # fmt: skip
+    assert sorted(announced) == sorted((r.generation, r.index) for r in rows
+                                       if r.error is not None)  # fmt: skip
+    # fewer full simulations than a plain run of the same generations (DoE included here)
+    full = job.result["surrogate"]["real_evaluations"]
+    assert full < SURROGATE["doe_size"] + n * (len(gens) - 1)
+    assert full == sum(1 for r in rows if r.error is not None)
+
+
+def test_crash_mid_check_refits_the_model_and_ends_the_same(service, reference):
+    """A coordinator dying while the best k are re-simulated loses nothing: the next one, with
+    no model in memory, refits it from the stored DoE and takes the same decisions."""
+    db, settings = service
+    job_id = _submit(db, settings)
+    first = LocalExecutor(2)
+    coord = Coordinator(db, first, settings)
+    coord.start()
+    for _ in range(4000):
+        coord.run_once()
+        with db.transaction() as s:
+            gen = s.scalars(select(Generation).where(
+                Generation.job_id == job_id, Generation.number == 2)).first()  # fmt: skip
+            phase = None if gen is None else gen.surrogate.get("phase")
+            leased = s.scalars(select(Individual).where(
+                Individual.job_id == job_id, Individual.generation == 2,
+                Individual.status == IndividualStatus.LEASED)).first()  # fmt: skip
+        if phase == "check" and leased is not None:
+            break
+        first.wait(0.02)
+    else:
+        pytest.fail("generation 2's check was never dispatched")
+    first.close()  # the crash: the model and the in-flight batches are gone
+    second = LocalExecutor(2)
+    try:
+        status = Coordinator(db, second, settings).run_until_finished(job_id, timeout_s=300)
+    finally:
+        second.close()
+    job, rows, gens, _events = _load(db, job_id)
+    assert status == JobStatus.COMPLETED, job.error_message
+    _assert_matches_library(job, gens, reference)
+    keys = [(r.generation, r.index) for r in rows]
+    assert len(keys) == len(set(keys))
+
+
+def test_late_partial_result_does_not_overwrite_a_full_one(service, executor):
+    """A partial batch delivered again after its rows were re-opened for a full run is not
+    stored: a row is written only by a batch of the scope it still needs."""
+    db, settings = service
+    job_id = _submit(db, settings)
+    coord = Coordinator(db, executor, settings)
+    coord.start()
+    for _ in range(4000):
+        coord.run_once()
+        with db.transaction() as s:
+            reopened = s.scalars(select(Individual).where(
+                Individual.job_id == job_id, Individual.generation == 1,
+                Individual.scope.is_(None), Individual.meta_error.is_not(None))).all()  # fmt: skip
+        if reopened:
+            break
+        executor.wait(0.02)
+    else:
+        pytest.fail("no row of generation 1 was re-opened")
+    ids = [r.id for r in reopened]
+    k = len(RAMP + BRAKING)
+    late = BatchResult(job_id, 1, ids, [[1.0] * k] * len(ids), ["DONE"] * len(ids),
+                       [None] * len(ids), 0.1, scope="partial")  # fmt: skip
+    assert coord.store_results(late) == 0
+    with db.transaction() as s:
+        for r in s.scalars(select(Individual).where(Individual.id.in_(ids))):
+            assert r.omc is None or r.omc[0] != 1.0
+    assert coord.run_until_finished(job_id, timeout_s=300) == JobStatus.COMPLETED
+
+
+def test_a_gate_that_accepts_nothing_leaves_a_plain_run(service, executor):
+    """A gate no model can pass (NRMSE <= 1e-9 of the range): nothing is modelled, every
+    design is simulated in full, and the result says why, per OMC."""
+    db, settings = service
+    data = {**SPEC, "optimizer": {**SPEC["optimizer"], "settings": {
+        "popsize": 12, "max_generations": 3, "derivative_tol": 0.0},
+        "surrogate": {**SURROGATE, "gate": {"max_nrmse": 1e-9}}}}  # fmt: skip
+    job_id = _submit(db, settings, data)
+    status = Coordinator(db, executor, settings).run_until_finished(job_id, timeout_s=300)
+    job, rows, gens, _events = _load(db, job_id)
+    assert status == JobStatus.COMPLETED, job.error_message
+    sur = job.result["surrogate"]
+    assert sur["surrogate_omc"] == [] and sur["real_omc"] == RAMP + BRAKING
+    quality = sur["gate"]["quality"]
+    assert all(not q["accepted"] for q in quality.values())
+    assert all(any(x.startswith("NRMSE") for x in q["reasons"]) for q in quality.values())
+    assert sur["settings"]["gate"]["max_nrmse"] == 1e-9
+    assert [g.surrogate["phase"] for g in gens] == ["doe"] + ["real"] * (len(gens) - 1)
+    assert all(r.scope is None and r.error is not None for r in rows)
+    assert not any(r.status == IndividualStatus.MODELED for r in rows)
+    assert sur["real_evaluations"] == len(rows) and sur["modeled"] == 0
