@@ -9,8 +9,9 @@ run its jobs:
   two ``tireopt worker -c 1`` subprocesses writing their results to PostgreSQL themselves.
 
 Every backend must end a job exactly as the ga library driven by hand does
-(``library_run``), with one row and one fitness event per individual, and must stop a job
-promptly when it is cancelled.
+(``library_run``), with one row and one fitness event per individual, must take a
+surrogate-assisted job's decisions as the analysis library does (rows evaluated partially,
+then in full, by whoever holds them), and must stop a job promptly when it is cancelled.
 """
 
 from __future__ import annotations
@@ -22,9 +23,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import pytest
+from sqlalchemy import select
 
 from services.coordinator import Coordinator
-from services.db.models import Job
+from services.db.models import Generation, Individual, Job
 from services.executors import LocalExecutor
 from services.jobs import cancel_job
 from services.states import GenerationStatus, JobStatus
@@ -35,6 +37,9 @@ from tests.distributed.conftest import (
     assert_completed_exactly_once,
 )
 from tests.distributed.procs import WorkerProcess, wait_until
+from tests.services.surrogate_case import SPEC as SURROGATE_JOB
+from tests.services.surrogate_case import assert_matches_library
+from tests.services.surrogate_case import library_run as surrogate_library_run
 
 BACKENDS = ["local+sqlite", "local+postgresql", "celery+postgresql"]
 
@@ -114,6 +119,30 @@ def test_job_completes_exactly_once_with_the_library_result(backend: Backend, re
         stored = {w.name: w.stored() for w in backend.workers}
         assert all(sum(n) > 0 for n in stored.values()), f"a worker stored nothing: {stored}"
         assert sum(map(sum, stored.values())) == len(rows)
+
+
+@pytest.fixture(scope="module")
+def surrogate_reference():
+    """The analysis library's run of the surrogate-assisted job (no service)."""
+    return surrogate_library_run(SURROGATE_JOB)
+
+
+def test_surrogate_job_takes_the_library_decisions(backend: Backend, surrogate_reference):
+    """A surrogate-assisted job: the same per-generation modes, Kendall τ, best design and
+    simulation counts as the library, one row per (generation, index); with Celery the
+    workers read each row's scope (partial, then full) from the database themselves."""
+    job_id = backend.service.submit(SURROGATE_JOB)
+    assert backend.run(job_id) == JobStatus.COMPLETED, backend.service.job(job_id).error_message
+    with backend.service.db.transaction() as s:
+        job = s.get(Job, job_id)
+        gens = list(s.scalars(select(Generation).where(Generation.job_id == job_id)
+                              .order_by(Generation.number)))  # fmt: skip
+        rows = list(s.scalars(select(Individual).where(Individual.job_id == job_id)))
+        s.expunge_all()
+    assert_matches_library(job, gens, surrogate_reference)
+    keys = [(r.generation, r.index) for r in rows]
+    assert len(keys) == len(set(keys))
+    assert job.result["surrogate"]["real_evaluations"] == sum(r.error is not None for r in rows)
 
 
 def test_cancel_mid_job_stops_within_five_seconds(backend: Backend):

@@ -1,14 +1,8 @@
 """Surrogate-assisted jobs (``optimizer.surrogate``) through the real coordinator and executors.
 
-Reference: :func:`library_run` runs the same case with the analysis library only -- the DoE
-simulated by ``sim.evaluate``, the model fitted by ``analysis.metamodel.fit_metamodel`` and
-``analysis.surrogate_optimization.surrogate_optimize`` driving CMA-ES with the simulator -- no
-database, executor, phase rows or batching. The service must take the same decisions
-(per-generation mode and Kendall τ) and end with the same best design.
-
-The case: ramp steer (its criteria stand-ins for the meta-model) plus straight braking, whose
-``braking_lateral_drift`` the gate rejects, so braking is simulated for every design (the
-``partial`` phase) while the ramp steer runs only for the best k per generation.
+Reference: :func:`tests.services.surrogate_case.library_run`, the same case with the analysis
+library only. The service must take the same decisions (per-generation mode and Kendall τ) and
+end with the same best design.
 """
 
 from __future__ import annotations
@@ -28,64 +22,16 @@ from services.evaluation import BatchResult
 from services.executors import LocalExecutor
 from services.jobs import create_job
 from services.security import create_key
-from services.spec import JobSpec, resolve_spec
+from services.spec import JobSpec
 from services.states import IndividualStatus, JobStatus
-from tests.paths import MF61_TIR, MF62_TIR
-
-RAMP = ["beta_delta_4", "delta_h_4", "dbeta_day", "understeer_gradient", "yaw_gain_ramp"]
-BRAKING = ["stopping_distance", "mfdd", "braking_lateral_drift"]
-SURROGATE = {"doe_size": 32, "model": "gp", "min_top_k": 4, "top_k_frac": 0.25, "tau_min": 0.85}
-SPEC = {
-    "base_tire": {"tir": MF62_TIR.read_text()},
-    "maneuvers": [{"name": "ramp_steer"}, {"name": "straight_braking"}],
-    "targets_from_tire": {"tire": {"tir": MF61_TIR.read_text()}, "omc": RAMP + BRAKING},
-    "design_variables": [
-        {"cv": "ky_nom", "lb": 1.1e5, "ub": 1.6e5},
-        {"cv": "mu_y_nom", "lb": 0.9, "ub": 1.15},
-        {"cv": "mu_x_nom", "lb": 1.0, "ub": 1.4},
-    ],
-    "optimizer": {
-        "strategy": "cmaes",
-        "settings": {"popsize": 12, "max_generations": 6, "derivative_tol": 0.0},
-        "surrogate": SURROGATE,
-    },
-    "seed": 3,
-}
-
-
-def library_run(data: dict):
-    """The same case through ``sim``/``analysis`` only (the independent reference)."""
-    from analysis.metamodel import fit_metamodel
-    from analysis.studies import sample
-    from analysis.surrogate_optimization import SimulatorEvaluator, surrogate_optimize
-    from ga.base import Objective
-    from sim.evaluation import evaluate
-    from sim.maneuvers.runner import resolve
-    from sim.tire.parameters import MFParameterBatch
-    from sim.vehicle.parameters import VehicleParameters
-
-    spec = JobSpec.model_validate(data)
-    ctx = resolve_spec(spec, lambda _id: None)
-    vehicle = VehicleParameters.model_validate(ctx["vehicle"])
-    maneuvers = resolve([(n, s) for n, s in ctx["maneuvers"]])
-    names = ctx["omc"]
-    target = evaluate(MFParameterBatch.from_dict(ctx["target_tire"]["parameters"]), None,
-                      vehicle, maneuvers, names)  # fmt: skip
-    base = MFParameterBatch.from_dict(ctx["base_tire"]["parameters"])
-    sur = spec.optimizer.surrogate
-    X = sample("metamodel", ctx["lb"], ctx["ub"], sur.doe_size, spec.seed)
-    Y = evaluate(X, base, vehicle, maneuvers, names, cv_names=ctx["cv_names"]).omc
-    model = fit_metamodel(X, Y, ctx["cv_names"], names, kind=sur.model, lb=ctx["lb"],
-                          ub=ctx["ub"], k=sur.folds, seed=spec.seed)  # fmt: skip
-    objective = Objective.create(target.omc[0], names=names)
-    res = surrogate_optimize(
-        objective, spec.design_space(), model,
-        SimulatorEvaluator(base, ctx["cv_names"], ctx["maneuvers"], vehicle),
-        spec.optimizer.strategy, spec.optimizer.settings, spec.seed,
-        top_k_frac=sur.top_k_frac, min_top_k=sur.min_top_k, tau_min=sur.tau_min,
-    )  # fmt: skip
-    doe_err = objective.with_ranges_from(Y).error(Y)
-    return res, model, doe_err
+from tests.services.surrogate_case import (
+    BRAKING,
+    RAMP,
+    SPEC,
+    SURROGATE,
+    assert_matches_library,
+    library_run,
+)
 
 
 @pytest.fixture(scope="module")
@@ -129,30 +75,6 @@ def _load(db, job_id):
     return job, rows, gens, events
 
 
-def _assert_matches_library(job: Job, gens: list[Generation], reference) -> None:
-    res, model, doe_err = reference
-    result = job.result
-    sur = result["surrogate"]
-    # the split: the gate's verdicts, whole maneuvers only
-    assert sur["surrogate_omc"] == RAMP
-    assert sur["real_omc"] == BRAKING
-    assert not model.verdicts["braking_lateral_drift"].accepted
-    # the same decision in every generation (generation 0 is the DoE)
-    modes = [g.surrogate.get("mode") for g in gens[1:]]
-    assert modes == [h.mode for h in res.history]
-    taus = [g.surrogate.get("tau", math.nan) for g in gens[1:]]
-    np.testing.assert_allclose(taus, [h.tau for h in res.history], rtol=1e-9)
-    # the best simulated design: the library's, or a DoE point if one was better
-    expected = min(res.actual_error, float(np.min(doe_err)))
-    assert result["best_error"] == pytest.approx(expected, rel=1e-9)
-    if res.actual_error < float(np.min(doe_err)):
-        np.testing.assert_allclose(list(result["cvs"].values()), res.best_x, rtol=1e-9)
-        assert sur["metamodel_error"] == pytest.approx(res.metamodel_error, rel=1e-6)
-    # full simulations: the DoE + the library's count (whose final confirmation is one more)
-    assert sur["real_evaluations"] == SURROGATE["doe_size"] + res.real_evaluations - 1
-    assert sur["fallbacks"] == res.fallbacks
-
-
 def test_surrogate_job_takes_the_library_decisions(service, executor, reference):
     """Same seed, same spec: the service ranks, checks and falls back as the library does, and
     its best individual is a design the simulator gave that error for."""
@@ -167,7 +89,7 @@ def test_surrogate_job_takes_the_library_decisions(service, executor, reference)
     status = Coordinator(db, executor, settings).run_until_finished(job_id, timeout_s=300)
     job, rows, gens, events = _load(db, job_id)
     assert status == JobStatus.COMPLETED, job.error_message
-    _assert_matches_library(job, gens, reference)
+    assert_matches_library(job, gens, reference)
     assert {"surrogate", "fallback"} >= {g.surrogate.get("mode") for g in gens[1:]}
     assert any(g.surrogate.get("mode") == "surrogate" for g in gens)
 
@@ -251,7 +173,7 @@ def test_crash_mid_check_refits_the_model_and_ends_the_same(service, reference):
         second.close()
     job, rows, gens, _events = _load(db, job_id)
     assert status == JobStatus.COMPLETED, job.error_message
-    _assert_matches_library(job, gens, reference)
+    assert_matches_library(job, gens, reference)
     keys = [(r.generation, r.index) for r in rows]
     assert len(keys) == len(set(keys))
 
