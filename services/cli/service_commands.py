@@ -162,6 +162,7 @@ def run_spec_locally(spec, out: Path, database_url: str | None, workers: int | N
     settings = _settings(url, workers)
     db, job_id = create_local_job(spec, settings)  # a SpecError: `guarded`'s one line
     total = int(spec.optimizer.settings.get("max_generations", 100))
+    total += spec.optimizer.surrogate is not None  # generation 0 is the meta-model's DoE
     progress = Progress(
         TextColumn("gen {task.completed:>3}/{task.total}"), BarColumn(),
         TextColumn("best Err {task.fields[best]:>9} %"), TimeElapsedColumn(),
@@ -201,6 +202,16 @@ def _print_table(console, result: dict) -> None:
             "-" if row["error"] is None else f"{row['error']:.3g}",
         )  # fmt: skip
     console.print(t)
+    sur = result.get("surrogate")
+    if sur is not None:
+        claim = sur["metamodel_error"]
+        console.print(
+            f"meta-model stood in for {len(sur['surrogate_omc'] or [])} OMC: "
+            f"{sur['real_evaluations']} designs simulated in full (DoE included), "
+            f"{sur['partial_evaluations']} partially, {sur['modeled']} only modelled; "
+            f"{sur['fallbacks']} fallbacks; best Err actual {result['best_error']:.4g} %, "
+            f"meta-model {'-' if claim is None else f'{claim:.4g}'} %"
+        )
 
 
 @keys_app.command("create")

@@ -12,8 +12,8 @@ lives in the coordinator. Phases of a generation (``Generation.surrogate["phase"
     ``folds``-fold cross-validated (:func:`analysis.metamodel.fit_metamodel`). The quality
     gate's accepted OMC, restricted to whole maneuvers whose runs can be skipped
     (:func:`analysis.surrogate_optimization.split_omc`), are the *surrogate OMC*; the others
-    the *real OMC* (``context.surrogate``, with the gate's figures under ``quality``). The optimizer is not told the DoE; it asks
-    generation 1.
+    the *real OMC* (``context.surrogate``, with the gate's figures under ``quality``). The
+    optimizer is not told the DoE; it asks generation 1.
 ``partial``
     Every row is simulated for the real OMC only (``scope='partial'``; skipped when there are
     none: phase ``modeled``). The model predicts the surrogate OMC; ``Err_meta`` of the mix is

@@ -328,6 +328,43 @@ def test_sensitivity_study_over_http(alice, base_tire):
     assert alice.get(f"/v1/jobs/{job_id}/report").status_code == 409
 
 
+# --------------------------------------------------------------------------- 7. surrogate
+def test_surrogate_assisted_job_over_http(alice):
+    """``optimizer.surrogate`` over HTTP: a bad setting is a 422 naming it and stores nothing;
+    a good job completes, ``/individuals`` shows which rows the model stood in for, ``/result``
+    reports the split, the counts and both errors, and ``result.tir`` is a simulated design."""
+    from tests.services.surrogate_case import SPEC
+
+    spec = {**SPEC, "name": "e2e surrogate"}
+    before = len(alice.get("/v1/jobs").json())
+    bad = {**spec, "optimizer": {**spec["optimizer"], "surrogate": {"doe_size": 4}}}
+    r = alice.post("/v1/jobs", json=bad)
+    assert r.status_code == 422, r.text[:300]
+    assert ["body", "optimizer", "surrogate", "doe_size"] in [e["loc"] for e in r.json()["detail"]]
+    assert len(alice.get("/v1/jobs").json()) == before
+    job_id = submit(alice, spec)
+    job = wait_for_job(alice, job_id)
+    assert job["status"] == "COMPLETED", job
+    result = alice.get(f"/v1/jobs/{job_id}/result").json()
+    sur = result["surrogate"]
+    rows = individuals(alice, job_id)
+    modeled = [r for r in rows if r["status"] == "MODELED"]
+    simulated = [r for r in rows if r["error"] is not None]
+    assert modeled and all(r["error"] is None and r["meta_error"] is not None for r in modeled)
+    assert all(r["scope"] == "partial" for r in modeled)
+    assert sur["real_evaluations"] == len(simulated)
+    assert sur["modeled"] == len(modeled)
+    best = min(simulated, key=lambda r: r["error"])
+    assert result["best_error"] == best["error"] == sur["actual_error"]
+    assert best["status"] == "DONE" and best["scope"] is None
+    assert math.isfinite(sur["metamodel_error"])
+    tir = alice.get(f"/v1/jobs/{job_id}/result.tir")
+    assert tir.status_code == 200
+    cvs = mf_to_cv(parse_tir(tir.text).to_batch(), list(result["cvs"]))[0]
+    width = np.array([d["ub"] - d["lb"] for d in spec["design_variables"]])
+    np.testing.assert_allclose(cvs, list(best["cvs"].values()), atol=1e-6 * width.max())
+
+
 # --------------------------------------------------------------------------- 3. crash
 def test_sigkill_mid_job_resumes_to_the_uninterrupted_result(server, keys, base_tire):
     """SIGKILL of ``tireopt serve`` while a seeded job runs (≥ 1 generation evaluated), then

@@ -149,3 +149,40 @@ def test_individual_unique_constraint_enforced(db_url: str, engine: Engine) -> N
     with engine.connect() as conn:
         count = conn.exec_driver_sql("SELECT count(*) FROM individuals").scalar()
     assert count == 2
+
+
+def test_0002_keeps_the_rows_of_a_0001_database(db_url: str, engine: Engine) -> None:
+    """Upgrading a database with jobs from revision 0001 keeps every row (the new columns
+    are NULL: a plain job's meaning), and downgrading back to 0001 keeps them too."""
+    upgrade(db_url, "0001")
+    with engine.begin() as conn:
+        conn.exec_driver_sql("INSERT INTO users (id, name, created_at) VALUES (1, 'alice', "
+                             "'2026-12-13 00:00:00+00:00')")  # fmt: skip
+        conn.exec_driver_sql(
+            "INSERT INTO jobs (id, owner_id, status, spec, seed, version, event_seq, "
+            "evaluations, created_at, updated_at) VALUES ('job-1', 1, 'COMPLETED', '{}', 7, 1, "
+            "0, 1, '2026-12-13 00:00:00+00:00', '2026-12-13 00:00:00+00:00')"
+        )
+        conn.exec_driver_sql(
+            "INSERT INTO generations (job_id, number, status, size, optimizer_state, created_at)"
+            " VALUES ('job-1', 0, 'EVALUATED', 1, '{}', '2026-12-13 00:00:00+00:00')"
+        )
+        conn.exec_driver_sql(
+            "INSERT INTO individuals (job_id, generation, index, genome, cvs, omc, error, "
+            "status, attempt) VALUES ('job-1', 0, 0, '[0.5]', '{\"x\": 0.5}', '[1.5]', 2.5, "
+            "'DONE', 1)".replace("index,", '"index",')
+        )
+    upgrade(db_url)
+    assert current_revision(db_url) == HEAD
+    with engine.connect() as conn:
+        row = conn.exec_driver_sql(
+            "SELECT error, status, scope, meta_error, meta_omc FROM individuals"
+        ).one()
+        gen = conn.exec_driver_sql("SELECT size, surrogate FROM generations").one()
+    assert tuple(row) == (2.5, "DONE", None, None, None)
+    assert tuple(gen) == (1, None)
+    downgrade(db_url, "0001")
+    with engine.connect() as conn:
+        assert conn.exec_driver_sql("SELECT error, status FROM individuals").one() == (2.5, "DONE")
+        assert conn.exec_driver_sql("SELECT count(*) FROM jobs").scalar() == 1
+    assert _schema_diff(engine) != []  # 0001 lacks the new columns: the guard sees it

@@ -7,6 +7,7 @@ from .design_variable import DesignVariable
 from .error_message import ErrorMessage
 from .event_out import EventOut
 from .event_out_payload import EventOutPayload
+from .gate_spec import GateSpec
 from .generation_out import GenerationOut
 from .health_status import HealthStatus
 from .http_validation_error import HTTPValidationError
@@ -38,12 +39,15 @@ from .result_out_analysis_type_0 import ResultOutAnalysisType0
 from .result_out_best_individual_type_0 import ResultOutBestIndividualType0
 from .result_out_cvs import ResultOutCvs
 from .result_out_mf_parameters import ResultOutMfParameters
+from .result_out_surrogate_type_0 import ResultOutSurrogateType0
 from .setting_entry import SettingEntry
 from .simulation_out import SimulationOut
 from .simulation_request import SimulationRequest
 from .simulation_request_vehicle_type_0 import SimulationRequestVehicleType0
 from .study_spec import StudySpec
 from .study_spec_model import StudySpecModel
+from .surrogate_spec import SurrogateSpec
+from .surrogate_spec_model import SurrogateSpecModel
 from .target import Target
 from .targets_from_tire import TargetsFromTire
 from .targets_from_tire_weights_type_0 import TargetsFromTireWeightsType0
@@ -64,6 +68,7 @@ __all__ = (
     "ErrorMessage",
     "EventOut",
     "EventOutPayload",
+    "GateSpec",
     "GenerationOut",
     "HealthStatus",
     "HTTPValidationError",
@@ -95,12 +100,15 @@ __all__ = (
     "ResultOutBestIndividualType0",
     "ResultOutCvs",
     "ResultOutMfParameters",
+    "ResultOutSurrogateType0",
     "SettingEntry",
     "SimulationOut",
     "SimulationRequest",
     "SimulationRequestVehicleType0",
     "StudySpec",
     "StudySpecModel",
+    "SurrogateSpec",
+    "SurrogateSpecModel",
     "Target",
     "TargetsFromTire",
     "TargetsFromTireWeightsType0",

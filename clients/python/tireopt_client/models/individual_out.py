@@ -6,6 +6,8 @@ from typing import TYPE_CHECKING, Any, TypeVar, cast
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
+from ..types import UNSET, Unset
+
 if TYPE_CHECKING:
     from ..models.individual_out_cvs import IndividualOutCvs
 
@@ -27,6 +29,8 @@ class IndividualOut:
         omc (list[float | None] | None):
         reason (None | str):
         status (str):
+        meta_error (float | None | Unset): Surrogate jobs: the error the meta-model ranked this design by [%]
+        scope (None | str | Unset): Surrogate jobs: 'partial' while only the real OMC are simulated
     """
 
     attempt: int
@@ -39,6 +43,8 @@ class IndividualOut:
     omc: list[float | None] | None
     reason: None | str
     status: str
+    meta_error: float | None | Unset = UNSET
+    scope: None | str | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -74,6 +80,18 @@ class IndividualOut:
 
         status = self.status
 
+        meta_error: float | None | Unset
+        if isinstance(self.meta_error, Unset):
+            meta_error = UNSET
+        else:
+            meta_error = self.meta_error
+
+        scope: None | str | Unset
+        if isinstance(self.scope, Unset):
+            scope = UNSET
+        else:
+            scope = self.scope
+
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
         field_dict.update(
@@ -90,6 +108,10 @@ class IndividualOut:
                 "status": status,
             }
         )
+        if meta_error is not UNSET:
+            field_dict["meta_error"] = meta_error
+        if scope is not UNSET:
+            field_dict["scope"] = scope
 
         return field_dict
 
@@ -157,6 +179,24 @@ class IndividualOut:
 
         status = d.pop("status")
 
+        def _parse_meta_error(data: object) -> float | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(float | None | Unset, data)
+
+        meta_error = _parse_meta_error(d.pop("meta_error", UNSET))
+
+        def _parse_scope(data: object) -> None | str | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(None | str | Unset, data)
+
+        scope = _parse_scope(d.pop("scope", UNSET))
+
         individual_out = cls(
             attempt=attempt,
             cvs=cvs,
@@ -168,6 +208,8 @@ class IndividualOut:
             omc=omc,
             reason=reason,
             status=status,
+            meta_error=meta_error,
+            scope=scope,
         )
 
         individual_out.additional_properties = d

@@ -38,7 +38,8 @@ class JobSpec:
             maneuvers (list[ManeuverRef] | Unset):
             name (None | str | Unset):
             optimizer (OptimizerSpec | Unset): ``strategy`` (ga | cmaes | de) and its settings (GA names as in
-                ``ga.settings``).
+                ``ga.settings``);
+                ``surrogate`` switches on the meta-model-assisted loop (:class:`SurrogateSpec`).
             seed (int | Unset):  Default: 0.
             study (None | StudySpec | Unset):
             targets (list[Target] | None | Unset):

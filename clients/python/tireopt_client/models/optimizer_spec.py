@@ -1,7 +1,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar, cast
 
 from attrs import define as _attrs_define
 
@@ -10,6 +10,7 @@ from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
     from ..models.optimizer_spec_settings import OptimizerSpecSettings
+    from ..models.surrogate_spec import SurrogateSpec
 
 
 T = TypeVar("T", bound="OptimizerSpec")
@@ -17,17 +18,22 @@ T = TypeVar("T", bound="OptimizerSpec")
 
 @_attrs_define
 class OptimizerSpec:
-    """``strategy`` (ga | cmaes | de) and its settings (GA names as in ``ga.settings``).
+    """``strategy`` (ga | cmaes | de) and its settings (GA names as in ``ga.settings``);
+    ``surrogate`` switches on the meta-model-assisted loop (:class:`SurrogateSpec`).
 
-    Attributes:
-        settings (OptimizerSpecSettings | Unset):
-        strategy (OptimizerSpecStrategy | Unset):  Default: OptimizerSpecStrategy.GA.
+        Attributes:
+            settings (OptimizerSpecSettings | Unset):
+            strategy (OptimizerSpecStrategy | Unset):  Default: OptimizerSpecStrategy.GA.
+            surrogate (None | SurrogateSpec | Unset):
     """
 
     settings: OptimizerSpecSettings | Unset = UNSET
     strategy: OptimizerSpecStrategy | Unset = OptimizerSpecStrategy.GA
+    surrogate: None | SurrogateSpec | Unset = UNSET
 
     def to_dict(self) -> dict[str, Any]:
+        from ..models.surrogate_spec import SurrogateSpec  # noqa: PLC0415
+
         settings: dict[str, Any] | Unset = UNSET
         if not isinstance(self.settings, Unset):
             settings = self.settings.to_dict()
@@ -36,6 +42,14 @@ class OptimizerSpec:
         if not isinstance(self.strategy, Unset):
             strategy = self.strategy.value
 
+        surrogate: dict[str, Any] | None | Unset
+        if isinstance(self.surrogate, Unset):
+            surrogate = UNSET
+        elif isinstance(self.surrogate, SurrogateSpec):
+            surrogate = self.surrogate.to_dict()
+        else:
+            surrogate = self.surrogate
+
         field_dict: dict[str, Any] = {}
 
         field_dict.update({})
@@ -43,12 +57,15 @@ class OptimizerSpec:
             field_dict["settings"] = settings
         if strategy is not UNSET:
             field_dict["strategy"] = strategy
+        if surrogate is not UNSET:
+            field_dict["surrogate"] = surrogate
 
         return field_dict
 
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         from ..models.optimizer_spec_settings import OptimizerSpecSettings  # noqa: PLC0415
+        from ..models.surrogate_spec import SurrogateSpec  # noqa: PLC0415
 
         d = dict(src_dict)
         _settings = d.pop("settings", UNSET)
@@ -65,9 +82,27 @@ class OptimizerSpec:
         else:
             strategy = OptimizerSpecStrategy(_strategy)
 
+        def _parse_surrogate(data: object) -> None | SurrogateSpec | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                surrogate_type_0 = SurrogateSpec.from_dict(data)
+
+                return surrogate_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | SurrogateSpec | Unset, data)
+
+        surrogate = _parse_surrogate(d.pop("surrogate", UNSET))
+
         optimizer_spec = cls(
             settings=settings,
             strategy=strategy,
+            surrogate=surrogate,
         )
 
         return optimizer_spec

@@ -14,6 +14,7 @@ if TYPE_CHECKING:
     from ..models.result_out_best_individual_type_0 import ResultOutBestIndividualType0
     from ..models.result_out_cvs import ResultOutCvs
     from ..models.result_out_mf_parameters import ResultOutMfParameters
+    from ..models.result_out_surrogate_type_0 import ResultOutSurrogateType0
 
 
 T = TypeVar("T", bound="ResultOut")
@@ -35,6 +36,8 @@ class ResultOut:
         wall_s (float):
         analysis (None | ResultOutAnalysisType0 | Unset): A study's analysis (Sobol indices, or correlation matrices)
         kind (str | Unset): Job kind: optimize, sensitivity, correlation or metamodel Default: 'optimize'.
+        surrogate (None | ResultOutSurrogateType0 | Unset): Surrogate-assisted jobs: OMC split, gate figures, simulation
+            counts, per-generation checks, and the best design's actual and meta-model error
     """
 
     best_error: float | None
@@ -49,11 +52,13 @@ class ResultOut:
     wall_s: float
     analysis: None | ResultOutAnalysisType0 | Unset = UNSET
     kind: str | Unset = "optimize"
+    surrogate: None | ResultOutSurrogateType0 | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         from ..models.result_out_analysis_type_0 import ResultOutAnalysisType0  # noqa: PLC0415
         from ..models.result_out_best_individual_type_0 import ResultOutBestIndividualType0  # noqa: PLC0415
+        from ..models.result_out_surrogate_type_0 import ResultOutSurrogateType0  # noqa: PLC0415
 
         best_error: float | None
         best_error = self.best_error
@@ -94,6 +99,14 @@ class ResultOut:
 
         kind = self.kind
 
+        surrogate: dict[str, Any] | None | Unset
+        if isinstance(self.surrogate, Unset):
+            surrogate = UNSET
+        elif isinstance(self.surrogate, ResultOutSurrogateType0):
+            surrogate = self.surrogate.to_dict()
+        else:
+            surrogate = self.surrogate
+
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
         field_dict.update(
@@ -114,6 +127,8 @@ class ResultOut:
             field_dict["analysis"] = analysis
         if kind is not UNSET:
             field_dict["kind"] = kind
+        if surrogate is not UNSET:
+            field_dict["surrogate"] = surrogate
 
         return field_dict
 
@@ -124,6 +139,7 @@ class ResultOut:
         from ..models.result_out_best_individual_type_0 import ResultOutBestIndividualType0  # noqa: PLC0415
         from ..models.result_out_cvs import ResultOutCvs  # noqa: PLC0415
         from ..models.result_out_mf_parameters import ResultOutMfParameters  # noqa: PLC0415
+        from ..models.result_out_surrogate_type_0 import ResultOutSurrogateType0  # noqa: PLC0415
 
         d = dict(src_dict)
 
@@ -194,6 +210,23 @@ class ResultOut:
 
         kind = d.pop("kind", UNSET)
 
+        def _parse_surrogate(data: object) -> None | ResultOutSurrogateType0 | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                surrogate_type_0 = ResultOutSurrogateType0.from_dict(data)
+
+                return surrogate_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | ResultOutSurrogateType0 | Unset, data)
+
+        surrogate = _parse_surrogate(d.pop("surrogate", UNSET))
+
         result_out = cls(
             best_error=best_error,
             best_individual=best_individual,
@@ -207,6 +240,7 @@ class ResultOut:
             wall_s=wall_s,
             analysis=analysis,
             kind=kind,
+            surrogate=surrogate,
         )
 
         result_out.additional_properties = d
