@@ -29,9 +29,15 @@ and maneuver runs separately; the DoE counted for the surrogate runs), wall seco
 best design's actual ``Err`` (re-simulated) and the ``Err`` the meta-model claims for it,
 fallbacks; then the ratio of real simulations plain / surrogate.
 
+``--service`` also runs the plain and the surrogate-assisted optimization as service jobs
+(``optimizer.surrogate``, ADR 0013) on the embedded default with ``--workers`` local processes:
+the surrogate job first, then the plain one with its ranges, so that both report the same
+``Err``; the simulation counts come from the jobs' results.
+
 Run: ``.venv/bin/python benchmarks/bench_surrogate.py [--n-doe 128] [--kind gp|mlp]
 [--generations 50] [--popsize 24] [--seed 0] [--top-k-frac 0.25] [--min-top-k 6] [--refit]
-[--json FILE]``. Smoke run: ``--generations 6`` (about 2-3 min here, mostly the GP training).
+[--service [--workers 2]] [--json FILE]``. Smoke run: ``--generations 6`` (about 2-3 min
+here, mostly the GP training).
 
 Results
 -------
@@ -86,6 +92,67 @@ def _meta_only(objective, space, model, settings: dict, seed: int, ev) -> dict[s
             "evaluations_on_model": best.evaluations, "wall_s": wall}  # fmt: skip
 
 
+def _service_runs(args, real_text: str, workers: int) -> dict[str, Any]:
+    """The same comparison as service jobs on the embedded default (SQLite, ``workers`` local
+    processes): the surrogate job (``optimizer.surrogate``, ADR 0013) first, then the plain
+    job with the surrogate job's ranges (its DoE's, as the library runs use), so that both
+    report the same ``Err``."""
+    import tempfile
+
+    from analysis.validation.case import QUICK_OPTIMIZER, validation_spec
+    from services.config import Settings
+    from services.local_run import create_local_job, run_local_job
+    from services.spec import JobSpec
+
+    spec, crit = validation_spec(real_text, quick=True, seed=args.seed)
+    settings = {**QUICK_OPTIMIZER["settings"], "popsize": args.popsize,
+                "max_generations": args.generations}  # fmt: skip
+    out: dict[str, Any] = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        cfg = Settings(database_url=f"sqlite:///{tmp}/bench.db", workers=workers, poll_s=0.02)
+        sur_spec = {**spec, "optimizer": {**spec["optimizer"], "settings": settings,
+                    "surrogate": {"model": args.kind, "doe_size": args.n_doe,
+                                  "top_k_frac": args.top_k_frac,
+                                  "min_top_k": args.min_top_k}}}  # fmt: skip
+        for label, data in (("surrogate", sur_spec), ("plain", None)):
+            if data is None:  # the plain job: explicit targets with the surrogate job's ranges
+                ranges = {r["omc"]: r["range"] for r in out["surrogate"]["omc_table"]}
+                data = {**spec, "optimizer": {**spec["optimizer"], "settings": settings}}
+                data.pop("targets_from_tire")
+                data["targets"] = [
+                    {"omc": n, "value": v, "weight": crit.weights[n], "range": ranges[n]}
+                    for n, v in zip(crit.names, crit.values, strict=True)
+                ]
+            t0 = time.perf_counter()
+            db, job_id = create_local_job(JobSpec.model_validate(data), cfg)
+            run = run_local_job(db, job_id, cfg)
+            out[label] = {**run.result, "bench_wall_s": time.perf_counter() - t0}
+    return out
+
+
+def _print_service(res: dict[str, Any], workers: int) -> None:
+    sur, plain = res["surrogate"], res["plain"]
+    s = sur["surrogate"]
+    doe = s["settings"]["doe_size"]
+    print(f"\nas service jobs (tireopt optimize, SQLite, {workers} local workers):")
+    print(f"{'job':<22}{'full sims':>10}{'partial':>9}{'modelled':>9}{'wall s':>8}{'Err %':>9}"
+          f"{'claim %':>9}{'fallback':>10}")  # fmt: skip
+    print(
+        f"{'plain CMA-ES':<22}{plain['evaluations']:>10}{0:>9}{0:>9}"
+        f"{plain['bench_wall_s']:>8.0f}{plain['best_error']:>9.2f}{'—':>9}{'—':>10}"
+    )
+    claim = s["metamodel_error"]
+    print(f"{'surrogate-assisted':<22}{s['real_evaluations']:>10}{s['partial_evaluations']:>9}"
+          f"{s['modeled']:>9}{sur['bench_wall_s']:>8.0f}{sur['best_error']:>9.2f}"
+          f"{'—' if claim is None else f'{claim:.2f}':>9}"
+          f"{s['fallbacks']:>6}/{sur['generations'] - 1:<3}")  # fmt: skip
+    loop = s["real_evaluations"] - doe
+    print(
+        f"full simulations plain / surrogate: {plain['evaluations'] / loop:.2f} (loop only), "
+        f"{plain['evaluations'] / s['real_evaluations']:.2f} (DoE of {doe} included)"
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--tire", type=Path, default=DEFAULT_TIRE)
@@ -98,6 +165,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--min-top-k", type=int, default=6)
     ap.add_argument("--refit", action="store_true", help="Refit the model after a fallback.")
     ap.add_argument("--json", type=Path, default=None, help="Also write the figures here.")
+    ap.add_argument(
+        "--service",
+        action="store_true",
+        help="Also run both as service jobs (optimizer.surrogate, ADR 0013).",
+    )
+    ap.add_argument("--workers", type=int, default=2, help="Local workers of --service.")
     args = ap.parse_args(argv)
 
     from analysis.metamodel import train
@@ -181,6 +254,11 @@ def main(argv: list[str] | None = None) -> int:
               f"{float(np.median(taus)):.2f}; model time {sur.model_s:.1f} s")  # fmt: skip
     print(f"total wall {time.perf_counter() - t_all:.0f} s (training {train_s:.0f} s)")
 
+    service = None
+    if args.service:
+        service = _service_runs(args, args.tire.read_text(), args.workers)
+        _print_service(service, args.workers)
+
     if args.json is not None:
         data = {
             "args": {k: str(v) if isinstance(v, Path) else v for k, v in vars(args).items()},
@@ -188,6 +266,7 @@ def main(argv: list[str] | None = None) -> int:
             "rejected": {o: list(w) for o, w in rejected.items()},
             "plain": plain.to_dict(), "surrogate": sur.to_dict(), "meta_only": meta,
             "maneuver_runs": {"plain": ev_plain.maneuver_runs, "surrogate": ev_sur.maneuver_runs},
+            "service": service,
         }  # fmt: skip
         args.json.write_text(json.dumps(data, indent=2) + "\n", encoding="utf-8")
         print(f"wrote {args.json}")

@@ -15,6 +15,7 @@ from sim.tire.cv_translate import mf_to_cv
 from sim.tire.tir_io import parse_tir
 from tests.cli.test_simulate_cli import one_line_error, run
 from tests.paths import MF61_TIR, REPO_ROOT
+from tests.services.test_migrations import HEAD
 
 EXAMPLES = sorted((REPO_ROOT / "examples").glob("*.json"))
 
@@ -114,7 +115,7 @@ def test_keys_and_db_upgrade(tmp_path):
     stores only its hash."""
     url = f"sqlite:///{tmp_path / 'k.db'}"
     res = run("db", "upgrade", "--database-url", url)
-    assert res.returncode == 0 and "revision 0001" in res.stdout, res.stderr
+    assert res.returncode == 0 and f"revision {HEAD}" in res.stdout, res.stderr
     res = run("keys", "create", "--user", "bob", "--database-url", url)
     key = res.stdout.strip()
     assert res.returncode == 0 and key.startswith("to_") and len(key) > 40
