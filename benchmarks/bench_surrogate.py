@@ -53,6 +53,16 @@ Measured once on the 2-core machine (seed 0, GP, DoE 128, λ = 24; training 44-4
   only 8.59 % (claimed 9.30 %). The gate accepted 31 of 32 OMC (``braking_lateral_drift``:
   R 0.988, R² 0.977), so straight braking ran for every design.
 
+* ``--service`` (2026-12-13, the same case as service jobs, 2 local workers, SQLite): the
+  surrogate job takes exactly the library's decisions -- Err 8.55 % (claimed 9.43 %), 18/50
+  fallbacks, 752 full simulations with the DoE (624 in the loop) plus 1,200 partial ones
+  (straight braking, whose ``braking_lateral_drift`` the gate rejects, for every design),
+  576 designs only modelled; the plain job 1,200 full simulations, Err 8.51 %. Ratio 1.92
+  (loop only), 1.60 (DoE included). Wall 114 s vs 70 s: here a simulation costs ~50 ms, so
+  the DoE, the 49 s cross-validated GP fit in the coordinator and three dispatch rounds per
+  generation cost more than the simulations they save; the loop pays off when a simulation is
+  expensive (the method's 13 h runs), not on this simulator.
+
 None reaches the issue's ``Err < 1 %``: the floor of this case is structural (ADR 0009).
 """
 
