@@ -30,7 +30,7 @@ from collections.abc import Callable
 from datetime import timedelta
 
 import numpy as np
-from sqlalchemy import func, or_, select, update
+from sqlalchemy import func, insert, or_, select, update
 from sqlalchemy.orm import Session
 
 from ga.base import SettingsError
@@ -294,18 +294,21 @@ class Coordinator:
         names = job.context["cv_names"]
         status = IndividualStatus.MODELED if phase == sg.MODELED else IndividualStatus.PENDING
         scope = "partial" if phase == sg.PARTIAL else None
-        s.add_all(
-            Individual(
-                job_id=job.id,
-                generation=number,
-                index=i,
-                genome=[float(v) for v in row],
-                cvs={n: float(v) for n, v in zip(names, row, strict=True)},
-                status=status,
-                attempt=0,
-                scope=scope,
-            )
-            for i, row in enumerate(x)
+        s.execute(  # one executemany, not n ORM objects: this is the generation's serial path
+            insert(Individual),
+            [
+                {
+                    "job_id": job.id,
+                    "generation": number,
+                    "index": i,
+                    "genome": [float(v) for v in row],
+                    "cvs": {n: float(v) for n, v in zip(names, row, strict=True)},
+                    "status": status,
+                    "attempt": 0,
+                    "scope": scope,
+                }
+                for i, row in enumerate(x)
+            ],
         )
 
     def _cancel(self, job_id: str) -> None:
@@ -605,12 +608,12 @@ class Coordinator:
             job = s.get(Job, job_id, with_for_update=True)
             if job.status != JobStatus.RUNNING:
                 return False
-            pending = list(s.scalars(
-                select(Individual).where(
-                    Individual.job_id == job_id, Individual.status == IndividualStatus.PENDING
-                ).order_by(Individual.generation, Individual.index)
+            pending = s.execute(
+                select(Individual.id, Individual.generation, Individual.genome, Individual.scope)
+                .where(Individual.job_id == job_id, Individual.status == IndividualStatus.PENDING)
+                .order_by(Individual.generation, Individual.index)
                 .with_for_update(skip_locked=True)
-            ))  # fmt: skip
+            ).all()  # fmt: skip
             if not pending:
                 return False
             gen_size = s.scalar(
@@ -629,14 +632,17 @@ class Coordinator:
             else:  # queued: the worker claims the rows and counts the attempt when it starts
                 owner = QUEUE_OWNER
                 expires = now + timedelta(seconds=self.settings.queue_lease_s)
-            for ind in pending:
-                ind.status = IndividualStatus.LEASED
-                ind.lease_owner = owner
-                ind.lease_expires_at = expires
-                if ex.attempts_at_dispatch:
-                    ind.attempt += 1
-                    ind.started_at = now
-            groups: dict[tuple[int, str | None], list[Individual]] = {}
+            lease = {"status": IndividualStatus.LEASED, "lease_owner": owner,
+                     "lease_expires_at": expires}  # fmt: skip
+            if ex.attempts_at_dispatch:
+                lease.update(attempt=Individual.attempt + 1, started_at=now)
+            s.execute(  # one statement for the batch's rows (locked above)
+                update(Individual)
+                .where(Individual.id.in_([r.id for r in pending]))
+                .values(**lease)
+                .execution_options(synchronize_session=False)
+            )
+            groups: dict[tuple[int, str | None], list] = {}
             for ind in pending:  # a batch has one generation and one scope
                 groups.setdefault((ind.generation, ind.scope), []).append(ind)
             batches = [
