@@ -70,8 +70,24 @@ This machine: 2 vCPUs (AMD EPYC, KVM), Debian, Python 3.11; ramp + step, populat
     local again (--repeat 2)      35 / 63  1.79 (1.73-1.84)  1.80 (1.74-1.86)  2.1 / 3.1   0.8 / 1.4
     after the cheaper CV -> MF translation (2026-12-13, --repeat 3, local only):
     local (SQLite)                36 / 58  1.64 (1.60-1.83)  1.65 (1.61-1.88)  2.1 / 3.5   0.8 / 1.6
+    short rounds, --generations 4 --repeat 9 --executors local (3 timed generations a run):
+    local (SQLite)                38 / 68  1.79 (1.54-2.13)  1.84 (1.53-2.15)  2.5 / 4.0   0.9 / 1.8
+    after the one-statement lease and insert (the next 9 rounds, same command):
+    local (SQLite)                40 / 70  1.73 (1.52-2.02)  1.75 (1.54-2.04)  1.8 / 2.9   0.5 / 1.2
 
 Findings:
+
+* **Round to round the machine itself changes speed.** In the 18 short rounds above, one
+  process simulated an individual in 22.6-30.9 ms; two processes in the run right after took
+  0.90-1.28 times as long per individual (median 1.08). The speed-up follows that ratio
+  (1.52 where it was 1.21, 2.13 where it was 0.90), not the service, whose share of a
+  generation is 1.8 / 2.9 % and of a batch 0.5 / 1.2 % (x1 / x2). Median over all 18 rounds:
+  about 1.77x. Measured by ``poll_s``: 0.2 s and 2.0 s interleaved gave 2.15 / 1.83 / 1.60 /
+  1.73, i.e. no effect beyond the noise (an idle coordinator pass costs 6.7 ms of CPU).
+* The coordinator's serial path per generation (store the last batch, tell/ask and insert
+  the next generation, lease and submit) was 62 ms at population 120: leasing a generation's
+  rows is now one UPDATE and inserting them one executemany (dispatch 15 -> 5 ms, tell/ask
+  35 -> 28 ms), which took the x2 service share from 4.0 to 2.9 %.
 
 * **The speed-up follows the simulation alone**, which scales only 1.5-2.1× on this 2-vCPU VM,
   varying from run to run: two concurrent simulations are each 10-25 % slower (the batch
