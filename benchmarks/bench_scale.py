@@ -71,9 +71,9 @@ This machine: 2 vCPUs (AMD EPYC, KVM), Debian, Python 3.11; ramp + step, populat
     after the cheaper CV -> MF translation (2026-12-13, --repeat 3, local only):
     local (SQLite)                36 / 58  1.64 (1.60-1.83)  1.65 (1.61-1.88)  2.1 / 3.5   0.8 / 1.6
     short rounds, --generations 4 --repeat 9 --executors local (3 timed generations a run):
-    local (SQLite)                38 / 68  1.79 (1.54-2.13)  1.84 (1.53-2.15)  2.5 / 4.0   0.9 / 1.8
+    local (SQLite)                37 / 70  1.79 (1.54-2.13)  1.84 (1.53-2.15)  2.5 / 4.0   0.9 / 1.8
     after the one-statement lease and insert (the next 9 rounds, same command):
-    local (SQLite)                40 / 70  1.73 (1.52-2.02)  1.75 (1.54-2.04)  1.8 / 2.9   0.5 / 1.2
+    local (SQLite)                42 / 69  1.73 (1.52-2.02)  1.75 (1.54-2.04)  1.8 / 2.9   0.5 / 1.2
 
 Findings:
 
