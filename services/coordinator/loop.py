@@ -219,7 +219,7 @@ class Coordinator:
                 busy |= self._advance(job_id, model)
                 busy |= self._dispatch(job_id)
                 return busy
-        except _JobFailedError as exc:
+        except (_JobFailedError, sg.FitError) as exc:
             self._fail(job_id, str(exc))
             return True
         return False
@@ -410,9 +410,9 @@ class Coordinator:
             if gen.number == 0 and job.objective.get("ranges") is None:
                 job.objective = complete_ranges(job.objective, omc)
             phase = (gen.surrogate or {}).get("phase")
-            if phase in sg.NEEDS_MODEL and model is None:
-                return False  # the model is fitted outside this transaction first
             if phase in (sg.PARTIAL, sg.MODELED):
+                if model is None:  # being fitted outside this transaction (after a restart)
+                    return False
                 sg.rank_generation(s, job, gen, rows, omc, model)
                 return True
             if phase in (sg.CHECK, sg.FALLBACK):
@@ -427,6 +427,9 @@ class Coordinator:
                     r.error = float(e)
                     events.append(("individual", individual_payload(r)))
             if phase == sg.DOE:
+                if model is None:  # the DoE's errors are stored; its model is being fitted
+                    append_events(s, job_id, events)
+                    return bool(events)
                 summary = self._finish_doe(s, job, gen, err, model, events)
             else:
                 summary = self._tell(s, job, gen, err, omc, events)

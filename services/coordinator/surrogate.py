@@ -34,7 +34,8 @@ Only fully simulated rows have an ``error``, so the job's best individual -- and
 ``result.tir`` -- is always a simulated design; the result's ``surrogate`` block reports the
 error the meta-model claims for it beside that actual error, and the simulation counts.
 
-Crash safety: the model is not stored. It is a deterministic function of the DoE rows (fixed
+The model is fitted on a background thread (:class:`ModelCache`); the coordinator steps its
+other jobs meanwhile. Crash safety: the model is not stored. It is a deterministic function of the DoE rows (fixed
 seed, single-threaded BLAS), so a restarted coordinator refits it from the database
 (without the cross-validation, whose verdicts are stored) and predicts the same values; every
 phase change is one transaction, as for the plain loop.
@@ -118,11 +119,24 @@ def gate_report(model: TrainedMetaModel) -> dict[str, Any]:
     return {k: rep[k] for k in ("kind", "n_doe", "folds", "gate", "gated", "quality")}
 
 
+class FitError(Exception):
+    """The meta-model could not be fitted: the job fails with this message."""
+
+
 class ModelCache:
-    """Fitted meta-models of surrogate jobs, refitted from the DoE rows when absent."""
+    """Fitted meta-models of surrogate jobs, refitted from the DoE rows when absent.
+
+    Fits run on a background thread of the coordinator's process: while one runs (a GP with
+    cross-validation takes tens of seconds on a large DoE), :meth:`ensure` answers None and
+    the coordinator goes on stepping its other jobs.
+    """
 
     def __init__(self) -> None:
+        from concurrent.futures import ThreadPoolExecutor
+
         self._models: OrderedDict[str, TrainedMetaModel] = OrderedDict()
+        self._fits: dict[str, Any] = {}  # job id -> Future of a running fit
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="metamodel-fit")
 
     def get(self, job_id: str) -> TrainedMetaModel | None:
         m = self._models.get(job_id)
@@ -138,8 +152,18 @@ class ModelCache:
     def ensure(self, db, job_id: str) -> TrainedMetaModel | None:
         """The job's model if its current generation is complete and needs it (else None).
 
-        Reads in a short transaction and fits outside it (seconds: no lock is held).
+        Reads in a short transaction and fits outside it on the background thread: None until
+        the fit is done. Raises :class:`FitError` if the fit failed.
         """
+        running = self._fits.get(job_id)
+        if running is not None:
+            if not running.done():
+                return None
+            del self._fits[job_id]
+            exc = running.exception()
+            if exc is not None:
+                raise FitError(f"optimizer.surrogate: the meta-model fit failed: {exc}")
+            self.put(job_id, running.result())
         from sqlalchemy import func
 
         with db.transaction() as s:
@@ -167,9 +191,8 @@ class ModelCache:
             Y = omc_matrix([r.omc for r in rows], len(ctx["omc"]))
             fresh = ctx["surrogate"].get("surrogate_omc") is None  # the DoE just completed
             seed = job.seed
-        model = fit_model(ctx, seed, X, Y, cross_validate=fresh)
-        self.put(job_id, model)
-        return model
+        self._fits[job_id] = self._pool.submit(fit_model, ctx, seed, X, Y, fresh)
+        return None
 
 
 def predict_rows(model: TrainedMetaModel, rows: list[Individual], omc: np.ndarray,

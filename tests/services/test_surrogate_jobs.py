@@ -228,3 +228,54 @@ def test_a_gate_that_accepts_nothing_leaves_a_plain_run(service, executor):
     assert all(r.scope is None and r.error is not None for r in rows)
     assert not any(r.status == IndividualStatus.MODELED for r in rows)
     assert sur["real_evaluations"] == len(rows) and sur["modeled"] == 0
+
+
+def test_a_running_fit_does_not_hold_up_other_jobs(service, executor, monkeypatch):
+    """While a surrogate job's meta-model is being fitted (here: held until released), the
+    coordinator keeps stepping another job to its end; then the surrogate job goes on."""
+    import threading
+
+    from services.coordinator import surrogate as sg
+
+    release = threading.Event()
+    real_fit = sg.fit_model
+
+    def held_fit(*args, **kwargs):
+        assert release.wait(120), "never released"
+        return real_fit(*args, **kwargs)
+
+    monkeypatch.setattr(sg, "fit_model", held_fit)
+    db, settings = service
+    sur_id = _submit(db, settings)
+    plain = {**SPEC, "optimizer": {"strategy": "cmaes", "settings": {
+        "popsize": 6, "max_generations": 2, "derivative_tol": 0.0}}}  # fmt: skip
+    plain_id = _submit(db, settings, plain)
+    coord = Coordinator(db, executor, settings)
+    assert coord.run_until_finished(plain_id, timeout_s=300) == JobStatus.COMPLETED
+    with db.transaction() as s:
+        gens = s.scalars(select(Generation).where(Generation.job_id == sur_id)).all()
+        assert [g.surrogate["phase"] for g in gens] == ["doe"]  # waiting for its model
+        assert s.get(Job, sur_id).status == JobStatus.RUNNING
+    release.set()
+    assert coord.run_until_finished(sur_id, timeout_s=300) == JobStatus.COMPLETED
+
+
+def test_a_failed_fit_fails_the_job_with_the_reason(service, executor, monkeypatch):
+    """A meta-model that cannot be fitted ends the job FAILED, naming the option and the
+    cause; nothing of the DoE is lost."""
+    from services.coordinator import surrogate as sg
+
+    def broken_fit(*_args, **_kwargs):
+        raise ValueError("singular kernel matrix")
+
+    monkeypatch.setattr(sg, "fit_model", broken_fit)
+    db, settings = service
+    job_id = _submit(db, settings)
+    assert Coordinator(db, executor, settings).run_until_finished(job_id, timeout_s=300) == (
+        JobStatus.FAILED
+    )
+    job, rows, _gens, _events = _load(db, job_id)
+    assert job.error_message == (
+        "optimizer.surrogate: the meta-model fit failed: singular kernel matrix"
+    )
+    assert len(rows) == SURROGATE["doe_size"] and all(r.error is not None for r in rows)
