@@ -55,6 +55,12 @@ class GenerationOut(BaseModel):
     mutation_rate: float | None
     created_at: datetime
     evaluated_at: datetime | None
+    surrogate: dict[str, Any] | None = Field(
+        None,
+        description="Surrogate-assisted jobs: the generation's phase (doe, partial, check, "
+        "fallback, real), its mode once told (surrogate or fallback), Kendall τ, designs "
+        "simulated in full/partially and only modelled, and the re-simulated rows' indices",
+    )
 
 
 class IndividualOut(BaseModel):

@@ -164,8 +164,11 @@ async function jobPage(id, signal) {
     omc: el("omc-table"), fy: el("fy-chart"), fx: el("fx-chart"), mz: el("mz-chart"), beta: el("ramp-chart"),
     dh: el("ramp-dh-chart") };
   const actions = h("div", { id: "job-actions" });
+  const assisted = !!(job.spec.optimizer && job.spec.optimizer.surrogate);
+  const surrogate = h("div", { id: "surrogate-panel", class: "panel" });
   view().replaceChildren(head, actions,
     h("h3", {}, "Convergence"), h("div", { class: "grid" }, panels.conv, panels.pop, panels.scatter),
+    ...(assisted ? [h("h3", {}, "Meta-model (surrogate-assisted)"), surrogate] : []),
     h("h3", {}, "OMC: target vs best so far"), panels.omc,
     h("h3", {}, "Best tire vs base tire (pure slip, γ = 0, ISO-W)"), h("div", { class: "grid" }, panels.fy, panels.fx, panels.mz),
     h("h3", {}, "Ramp steer (ISO 8855)"), h("div", { class: "grid" }, panels.beta, panels.dh));
@@ -202,6 +205,18 @@ async function jobPage(id, signal) {
     chart(panels.pop, { title: "Population and mutation rate", xlabel: "generation", ylabel: "size / rate × 100", series: [
       { name: "population", x: gens.map((g) => g.number), y: gens.map((g) => g.size) },
       { name: "mutation × 100", x: ev.map((g) => g.number), y: ev.map((g) => (g.mutation_rate === null ? null : 100 * g.mutation_rate)), dash: "5 3" }] });
+  };
+  // per generation: what the simulator ran and what the meta-model stood in for (ADR 0013)
+  const drawSurrogate = (gens) => {
+    if (!assisted) return;
+    const label = (g) => g.mode || g.phase;
+    surrogate.replaceChildren(h("table", { class: "list", id: "surrogate-table" },
+      h("thead", {}, h("tr", {}, ...["generation", "mode", "simulated in full", "partially", "only modelled", "Kendall τ"].map((x) => h("th", {}, x)))),
+      h("tbody", {}, gens.filter((g) => g.surrogate).map((g) => h("tr", { "data-generation": g.number, "data-mode": label(g.surrogate) },
+        h("td", { class: "num" }, String(g.number)), h("td", {}, label(g.surrogate)),
+        h("td", { class: "num" }, String(g.surrogate.full ?? 0)), h("td", { class: "num" }, String(g.surrogate.partial ?? 0)),
+        h("td", { class: "num" }, String(g.surrogate.modeled ?? 0)),
+        h("td", { class: "num" }, g.surrogate.tau === undefined || g.surrogate.tau === null ? "–" : fmt(g.surrogate.tau, 3)))))));
   };
   const drawScatter = () => chart(panels.scatter, { title: "Every individual", xlabel: "generation", ylabel: "Err [%]", logY: true,
     series: [{ name: "individuals", kind: "points", x: points.x, y: points.y }] });
@@ -248,7 +263,7 @@ async function jobPage(id, signal) {
         again = false;
         const [j, gens, best] = await Promise.all([api(`/v1/jobs/${id}`, { signal }), api(`/v1/jobs/${id}/generations`, { signal }),
           api(`/v1/jobs/${id}/best`, { signal })]);
-        drawHead(j); drawConvergence(gens); drawOmc(best, j.spec.kind);
+        drawHead(j); drawConvergence(gens); drawSurrogate(gens); drawOmc(best, j.spec.kind);
         const bestId = best.individual ? best.individual.id : null;
         if (j.spec.kind === undefined || j.spec.kind === "optimize") {
           if (bestId !== curvesFor || curvesFor === undefined) { curvesFor = bestId; drawCurves(await api(`/v1/jobs/${id}/curves`, { signal })); }

@@ -250,6 +250,35 @@ def test_a_study_job_page_points_to_its_analysis(page, server, keys, alice_http)
     assert "analysis" in alice_http.get(f"/v1/jobs/{job_id}/result").json()
 
 
+def test_a_surrogate_job_page_shows_what_the_model_stood_in_for(page, server, keys, alice_http):
+    """A surrogate-assisted job: its page has one row per generation with the mode and the
+    counts the API reports, and the scatter holds only the simulated individuals."""
+    from tests.services.surrogate_case import SPEC
+
+    job_id = alice_http.post("/v1/jobs", json=SPEC).json()["id"]
+    sign_in(page, server, keys["alice"])
+    page.goto(f"{server.url}/ui#/jobs/{job_id}")
+    wait_until(page, "!!document.querySelector('#job-head [data-status=COMPLETED]')", 120_000)
+    gens = alice_http.get(f"/v1/jobs/{job_id}/generations").json()
+    expect = [(g["surrogate"].get("mode") or g["surrogate"]["phase"]) for g in gens]
+    wait_until(page, f"document.querySelectorAll('#surrogate-table tbody tr').length === "
+                     f"{len(gens)}")  # fmt: skip
+    shown = page.eval_on_selector_all(
+        "#surrogate-table tbody tr", "rs => rs.map(r => r.dataset.mode)"
+    )
+    assert shown == expect and expect[0] == "doe" and "surrogate" in expect
+    cells = page.eval_on_selector_all(
+        "#surrogate-table tbody tr", "rs => rs.map(r => [...r.cells].map(c => c.textContent))"
+    )
+    for g, row in zip(gens, cells, strict=True):
+        assert int(row[2]) == g["surrogate"]["full"]
+        assert int(row[4]) == g["surrogate"].get("modeled", 0)
+    simulated = alice_http.get(f"/v1/jobs/{job_id}/result").json()["surrogate"]["real_evaluations"]
+    wait_until(page, f"Number(document.querySelector(\"#scatter-chart g.series\")"
+                     f"?.dataset.points) === {simulated}")  # fmt: skip
+    screenshot(page, "surrogate-job.png")
+
+
 def test_a_second_user_does_not_see_the_first_users_job(page, server, keys):
     job_id = STATE["job"]
     sign_in(page, server, keys["bob"])

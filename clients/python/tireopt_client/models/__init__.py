@@ -9,6 +9,7 @@ from .event_out import EventOut
 from .event_out_payload import EventOutPayload
 from .gate_spec import GateSpec
 from .generation_out import GenerationOut
+from .generation_out_surrogate_type_0 import GenerationOutSurrogateType0
 from .health_status import HealthStatus
 from .http_validation_error import HTTPValidationError
 from .individual_out import IndividualOut
@@ -70,6 +71,7 @@ __all__ = (
     "EventOutPayload",
     "GateSpec",
     "GenerationOut",
+    "GenerationOutSurrogateType0",
     "HealthStatus",
     "HTTPValidationError",
     "IndividualOut",

@@ -2,10 +2,16 @@ from __future__ import annotations
 
 import datetime
 from collections.abc import Mapping
-from typing import Any, TypeVar, cast
+from typing import TYPE_CHECKING, Any, TypeVar, cast
 
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
+
+from ..types import UNSET, Unset
+
+if TYPE_CHECKING:
+    from ..models.generation_out_surrogate_type_0 import GenerationOutSurrogateType0
+
 
 T = TypeVar("T", bound="GenerationOut")
 
@@ -22,6 +28,9 @@ class GenerationOut:
         number (int):
         size (int):
         status (str):
+        surrogate (GenerationOutSurrogateType0 | None | Unset): Surrogate-assisted jobs: the generation's phase (doe,
+            partial, check, fallback, real), its mode once told (surrogate or fallback), Kendall τ, designs simulated in
+            full/partially and only modelled, and the re-simulated rows' indices
     """
 
     best_error: float | None
@@ -32,9 +41,12 @@ class GenerationOut:
     number: int
     size: int
     status: str
+    surrogate: GenerationOutSurrogateType0 | None | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
+        from ..models.generation_out_surrogate_type_0 import GenerationOutSurrogateType0  # noqa: PLC0415
+
         best_error: float | None
         best_error = self.best_error
 
@@ -58,6 +70,14 @@ class GenerationOut:
 
         status = self.status
 
+        surrogate: dict[str, Any] | None | Unset
+        if isinstance(self.surrogate, Unset):
+            surrogate = UNSET
+        elif isinstance(self.surrogate, GenerationOutSurrogateType0):
+            surrogate = self.surrogate.to_dict()
+        else:
+            surrogate = self.surrogate
+
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
         field_dict.update(
@@ -72,11 +92,15 @@ class GenerationOut:
                 "status": status,
             }
         )
+        if surrogate is not UNSET:
+            field_dict["surrogate"] = surrogate
 
         return field_dict
 
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
+        from ..models.generation_out_surrogate_type_0 import GenerationOutSurrogateType0  # noqa: PLC0415
+
         d = dict(src_dict)
 
         def _parse_best_error(data: object) -> float | None:
@@ -123,6 +147,23 @@ class GenerationOut:
 
         status = d.pop("status")
 
+        def _parse_surrogate(data: object) -> GenerationOutSurrogateType0 | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                surrogate_type_0 = GenerationOutSurrogateType0.from_dict(data)
+
+                return surrogate_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(GenerationOutSurrogateType0 | None | Unset, data)
+
+        surrogate = _parse_surrogate(d.pop("surrogate", UNSET))
+
         generation_out = cls(
             best_error=best_error,
             created_at=created_at,
@@ -132,6 +173,7 @@ class GenerationOut:
             number=number,
             size=size,
             status=status,
+            surrogate=surrogate,
         )
 
         generation_out.additional_properties = d
