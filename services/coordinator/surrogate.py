@@ -35,10 +35,10 @@ Only fully simulated rows have an ``error``, so the job's best individual -- and
 error the meta-model claims for it beside that actual error, and the simulation counts.
 
 The model is fitted on a background thread (:class:`ModelCache`); the coordinator steps its
-other jobs meanwhile. Crash safety: the model is not stored. It is a deterministic function of the DoE rows (fixed
-seed, single-threaded BLAS), so a restarted coordinator refits it from the database
-(without the cross-validation, whose verdicts are stored) and predicts the same values; every
-phase change is one transaction, as for the plain loop.
+other jobs meanwhile. Crash safety: the model is not stored. It is a deterministic function
+of the DoE rows (fixed seed, single-threaded BLAS), so a restarted coordinator refits it from
+the database (without the cross-validation, whose verdicts are stored) and predicts the same
+values; every phase change is one transaction, as for the plain loop.
 """
 
 from __future__ import annotations
