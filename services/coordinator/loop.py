@@ -447,17 +447,10 @@ class Coordinator:
         opt._elapsed = (utcnow() - (job.started_at or job.created_at)).total_seconds()
         opt.tell(fitness=err, omc=omc)
         rec = opt.history[-1] if getattr(opt, "history", None) else None
-        gen.status = GenerationStatus.EVALUATED
-        gen.evaluated_at = utcnow()
-        gen.best_error = float(np.min(err)) if best_error is None else best_error
-        gen.median_error = float(np.median(err))
-        gen.mutation_rate = None if rec is None else rec.mutation_rate
-        summary = {
-            "generation": gen.number, "size": gen.size, "best_error": gen.best_error,
-            "median_error": gen.median_error, "mutation_rate": gen.mutation_rate,
-            "best_so_far": None if rec is None else rec.best_error,
-            "evaluations": job.evaluations,
-        }  # fmt: skip
+        summary = self._close_generation(
+            job, gen, err, float(np.min(err)) if best_error is None else best_error,
+            None if rec is None else rec.mutation_rate, None if rec is None else rec.best_error,
+        )  # fmt: skip
         events.append(("generation", summary))
         if opt.done:
             job.status = JobStatus.COMPLETED
@@ -471,28 +464,32 @@ class Coordinator:
             self._insert_generation(s, job, gen.number + 1, x, opt.to_json(), phase)
         return summary
 
+    @staticmethod
+    def _close_generation(
+        job: Job, gen: Generation, err: np.ndarray, best_error: float,
+        mutation_rate: float | None, best_so_far: float | None,
+    ) -> dict:  # fmt: skip
+        """Mark ``gen`` EVALUATED with its figures; its ``generation`` event payload."""
+        gen.status = GenerationStatus.EVALUATED
+        gen.evaluated_at = utcnow()
+        gen.best_error = best_error
+        gen.median_error = float(np.median(err))
+        gen.mutation_rate = mutation_rate
+        return {
+            "generation": gen.number, "size": gen.size, "best_error": gen.best_error,
+            "median_error": gen.median_error, "mutation_rate": gen.mutation_rate,
+            "best_so_far": best_so_far, "evaluations": job.evaluations,
+        }  # fmt: skip
+
     def _finish_doe(self, s: Session, job: Job, gen: Generation, err: np.ndarray, model,
                     events: list) -> dict:  # fmt: skip
         """A surrogate job's DoE is simulated: split the OMC by the gate, ask generation 1.
 
         The optimizer is not told the DoE (it starts as in a plain run of the same seed).
         """
-        names = list(job.objective["names"])
-        accepted = {n for n in model.gated if n in names and n in model.models}
-        sur_omc, real_omc = sg.split(job.context, names, accepted)
-        job.context = {**job.context, "surrogate": {
-            **job.context["surrogate"], "surrogate_omc": sur_omc, "real_omc": real_omc,
-            "quality": sg.gate_report(model),
-        }}  # fmt: skip
-        gen.status = GenerationStatus.EVALUATED
-        gen.evaluated_at = utcnow()
-        gen.best_error = float(np.min(err))
-        gen.median_error = float(np.median(err))
-        summary = {
-            "generation": gen.number, "size": gen.size, "best_error": gen.best_error,
-            "median_error": gen.median_error, "mutation_rate": None,
-            "best_so_far": gen.best_error, "evaluations": job.evaluations,
-        }  # fmt: skip
+        sg.store_split(job, model)
+        summary = self._close_generation(job, gen, err, float(np.min(err)), None, None)
+        summary["best_so_far"] = gen.best_error
         events.append(("generation", summary))
         opt = optimizer_from_json(gen.optimizer_state)
         x = opt.ask()
@@ -502,33 +499,12 @@ class Coordinator:
     def _tell_checked(self, s: Session, job: Job, gen: Generation, rows: list,
                       omc: np.ndarray, events: list) -> dict | None:  # fmt: skip
         """``check``/``fallback`` complete: τ decides (module docstring of the sg module)."""
-        sur = job.context["surrogate"]
-        top = gen.surrogate["top"]
         if gen.surrogate["phase"] == sg.CHECK:
-            tau = sg.check_generation(gen, rows, sur)
-            if math.isfinite(tau) and tau >= float(sur["tau_min"]):
-                told = sg.told_errors(gen, rows)
-                mixed = np.array(
-                    [[np.nan if v is None else v for v in (r.meta_omc or [])] for r in rows],
-                    dtype=float,
-                )
-                real_rows = set(top)
-                for i, r in enumerate(rows):
-                    if i in real_rows:
-                        mixed[i] = omc[i]
-                    else:
-                        r.status = IndividualStatus.MODELED
-                k = len(top)
-                gen.surrogate = {**gen.surrogate, "mode": "surrogate", "tau": tau,
-                                 "full": k, "modeled": len(rows) - k}  # fmt: skip
-                best = float(min(rows[i].error for i in top))
-                return self._tell(s, job, gen, told, mixed, events, best_error=best)
-            rest = [i for i in range(len(rows)) if i not in set(top)]
-            for i in rest:
-                sg.reopen(rows[i])
-            gen.surrogate = {**gen.surrogate, "phase": sg.FALLBACK, "tau": tau,
-                             "full": len(rows)}  # fmt: skip
-            return None
+            passed = sg.close_check(gen, rows, omc, job.context["surrogate"])
+            if passed is None:  # fallback: the rest are re-opened for a full run
+                return None
+            told, told_omc, best = passed
+            return self._tell(s, job, gen, told, told_omc, events, best_error=best)
         err = np.array([r.error for r in rows], dtype=float)  # all simulated in full
         gen.surrogate = {**gen.surrogate, "mode": sg.FALLBACK}
         return self._tell(s, job, gen, err, omc, events)

@@ -227,6 +227,42 @@ def rank_generation(s: Session, job: Job, gen: Generation, rows: list[Individual
     gen.surrogate = {**gen.surrogate, "phase": CHECK, "top": top, "k": k}
 
 
+def store_split(job: Job, model: TrainedMetaModel) -> None:
+    """The DoE's model is fitted: store the OMC split and the gate's figures in the context."""
+    names = list(job.objective["names"])
+    accepted = {n for n in model.gated if n in names and n in model.models}
+    sur_omc, real_omc = split(job.context, names, accepted)
+    job.context = {**job.context, "surrogate": {
+        **job.context["surrogate"], "surrogate_omc": sur_omc, "real_omc": real_omc,
+        "quality": gate_report(model),
+    }}  # fmt: skip
+
+
+def close_check(gen: Generation, rows: list[Individual], omc: np.ndarray,
+                settings: dict) -> tuple[np.ndarray, np.ndarray, float] | None:  # fmt: skip
+    """``check`` complete: ``(told errors, told OMC, best real error)`` if Kendall's τ passes
+    (the rest become MODELED), else None (the rest re-opened: phase ``fallback``)."""
+    top = gen.surrogate["top"]
+    tau = check_generation(gen, rows, settings)
+    if not (math.isfinite(tau) and tau >= float(settings["tau_min"])):
+        for i in set(range(len(rows))) - set(top):
+            reopen(rows[i])
+        gen.surrogate = {**gen.surrogate, "phase": FALLBACK, "tau": tau, "full": len(rows)}
+        return None
+    told = told_errors(gen, rows)
+    told_omc = np.array([[np.nan if v is None else v for v in (r.meta_omc or [])] for r in rows],
+                        dtype=float)  # fmt: skip
+    for i, r in enumerate(rows):
+        if i in set(top):
+            told_omc[i] = omc[i]
+        else:
+            r.status = IndividualStatus.MODELED
+    k = len(top)
+    gen.surrogate = {**gen.surrogate, "mode": "surrogate", "tau": tau, "full": k,
+                     "modeled": len(rows) - k}  # fmt: skip
+    return told, told_omc, float(min(rows[i].error for i in top))
+
+
 def reopen(r: Individual) -> None:
     """A row to be simulated in full (again): PENDING, scope None, attempts from 0."""
     r.status = IndividualStatus.PENDING
