@@ -252,19 +252,25 @@ def close_check(gen: Generation, rows: list[Individual], omc: np.ndarray,
     told = told_errors(gen, rows)
     told_omc = np.array([[np.nan if v is None else v for v in (r.meta_omc or [])] for r in rows],
                         dtype=float)  # fmt: skip
+    modeled = 0
     for i, r in enumerate(rows):
         if i in set(top):
             told_omc[i] = omc[i]
-        else:
-            r.status = IndividualStatus.MODELED
-    k = len(top)
-    gen.surrogate = {**gen.surrogate, "mode": "surrogate", "tau": tau, "full": k,
-                     "modeled": len(rows) - k}  # fmt: skip
+        elif r.status in (IndividualStatus.DONE, IndividualStatus.MODELED):
+            r.status = IndividualStatus.MODELED  # INVALID/ABANDONED partial rows keep theirs
+            modeled += 1
+    gen.surrogate = {**gen.surrogate, "mode": "surrogate", "tau": tau, "full": len(top),
+                     "modeled": modeled}  # fmt: skip
     return told, told_omc, float(min(rows[i].error for i in top))
 
 
 def reopen(r: Individual) -> None:
-    """A row to be simulated in full (again): PENDING, scope None, attempts from 0."""
+    """A row to be simulated in full (again): PENDING, scope None, attempts from 0.
+
+    An ABANDONED row stays as it is: its attempts are used up and it has the missing-OMC
+    penalty as its (final, announced) error."""
+    if r.status == IndividualStatus.ABANDONED:
+        return
     r.status = IndividualStatus.PENDING
     r.scope = None
     r.attempt = 0
