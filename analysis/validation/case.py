@@ -143,10 +143,12 @@ def validation_spec(
     optimizer: dict | None = None,
     cvs: tuple[str, ...] | None = None,
     name: str | None = None,
+    surrogate: dict | None = None,
 ) -> tuple[dict, ReferenceCriteria]:
     """The job spec (``POST /v1/jobs`` JSON) of a validation, and the real tire's criteria.
 
     ``base_text=None``: the generic base of the real tire (:func:`neutral_base_text`).
+    ``surrogate``: the ``optimizer.surrogate`` block (ADR 0013) to run it meta-model-assisted.
     Targets are given as ``targets_from_tire`` (the real tire in the job's context, so that
     the job's report can overlay it; the optimizer receives only the target values).
     """
@@ -171,4 +173,6 @@ def validation_spec(
         "optimizer": {"strategy": opt["strategy"], "settings": dict(opt["settings"])},
         "seed": seed,
     }  # fmt: skip
+    if surrogate is not None:
+        spec["optimizer"]["surrogate"] = dict(surrogate)
     return spec, crit

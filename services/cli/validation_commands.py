@@ -77,6 +77,17 @@ def validate_command(
     ] = None,
     workers: Annotated[int | None, typer.Option(help="Worker processes.")] = None,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
+    surrogate: Annotated[
+        bool,
+        typer.Option(
+            "--surrogate",
+            help="Meta-model-assisted (a GP per OMC on a Sobol' DoE, "
+            "gated, the best of each generation re-simulated; ADR 0013).",
+        ),
+    ] = False,
+    doe_size: Annotated[
+        int, typer.Option("--doe-size", help="Designs of the meta-model's DoE (--surrogate).")
+    ] = 128,
 ) -> None:
     """Reproduce a real tire from its driving behaviour alone, and report how close it gets.
 
@@ -94,7 +105,9 @@ def validate_command(
     car = _vehicle_dict(vehicle)
     try:
         name = f"validation of {tire.name}" + (" (quick)" if quick else "")
-        data, crit = validation_spec(real_text, base_text, car, quick=quick, seed=seed, name=name)
+        sur = {"model": "gp", "doe_size": doe_size} if surrogate else None
+        data, crit = validation_spec(real_text, base_text, car, quick=quick, seed=seed,
+                                     name=name, surrogate=sur)  # fmt: skip
     except ValueError as exc:
         fail(f"--tire {tire}: {exc}")
     spec = _spec(data)

@@ -45,6 +45,16 @@ def quick(tmp_path_factory) -> dict:
     return {"out": out, "wall": wall, "result": json.loads((out / "result.json").read_text())}
 
 
+@pytest.fixture(scope="module")
+def quick_surrogate(tmp_path_factory) -> dict:
+    """The quick validation, meta-model-assisted, on a small DoE (the CI budget)."""
+    out = tmp_path_factory.mktemp("validate-surrogate") / "out"
+    res, wall = _run(["validate", "--tire", str(MF61_TIR), "--out", str(out), "--quick",
+                      "--surrogate", "--doe-size", "48", "--quiet"], REPO, 400)  # fmt: skip
+    assert res.returncode == 0, res.stderr[-2000:]
+    return {"out": out, "wall": wall, "result": json.loads((out / "result.json").read_text())}
+
+
 def test_quick_validation_writes_a_complete_result(quick):
     """result.json has the keys of ``tireopt optimize`` plus ``maneuver_errors`` (the five
     maneuvers; each the mean Err term of its criteria, recomputed here from the OMC table)
@@ -103,6 +113,30 @@ def test_quick_validation_reaches_one_percent_within_three_minutes(quick):
     """The issue's must-show: every maneuver's error < 1 % within 3 minutes."""
     assert quick["wall"] < 180.0
     assert all(v < 1.0 for v in quick["result"]["maneuver_errors"].values())
+
+
+def test_surrogate_quick_validation_simulates_less(quick, quick_surrogate):
+    """``--surrogate``: the same budget of generations with fewer full simulations than the
+    plain quick run (the DoE included); the best design is a simulated one, and the result
+    carries its actual error beside the meta-model's claim; it too moves the generic base
+    most of the way."""
+    r, plain = quick_surrogate["result"], quick["result"]
+    sur = r["surrogate"]
+    assert r["status"] == "COMPLETED" and sur["settings"]["doe_size"] == 48
+    assert sur["surrogate_omc"], "the gate accepted nothing"
+    assert sur["real_evaluations"] < plain["evaluations"], (sur, plain["evaluations"])
+    assert r["generations"] == plain["generations"] + 1  # the DoE
+    assert r["best_error"] == sur["actual_error"]
+    assert math.isfinite(sur["metamodel_error"])
+    assert math.isclose(sum(r["maneuver_errors"].values()), r["best_error"], rel_tol=1e-9)
+    assert r["best_error"] < 2.0 * plain["best_error"], (r["best_error"], plain["best_error"])
+
+
+@pytest.mark.xfail(strict=True, reason="issue 8/7 open: the quick case's floor is structural, "
+                   "with or without the meta-model; see docs/adr/0009-validation.md")  # fmt: skip
+def test_surrogate_quick_validation_reaches_one_percent(quick_surrogate):
+    """Issue 8's must-show: the surrogate-assisted quick case ends below 1 % actual error."""
+    assert quick_surrogate["result"]["surrogate"]["actual_error"] < 1.0
 
 
 def test_quick_validation_runs_within_three_minutes(quick):
