@@ -1,0 +1,125 @@
+"""Where the validation's error floor comes from (a diagnosis script, not a test).
+
+The validation (ADR 0009) optimises CVs on a *generic* base tire. If even the real tire's own
+CVs, translated onto that base, miss the real tire's OMC, no optimizer can reach ``Err < 1 %``:
+the gap is the CV catalogue's. This script measures that floor and how much of it each group
+of MF parameters explains:
+
+1. ``real``: the real tire itself (Err 0 by construction: the check of the bookkeeping);
+2. ``clone``: every CV of the real tire that its version defines (``mf_to_cv``), translated
+   onto the generic base (``cv_to_mf``);
+3. ``clone + GROUP``: the clone with the real tire's own values of the MF parameters whose
+   names start with the group's prefixes copied in (what the CVs fail to carry).
+
+Err and the per-maneuver errors use the validation's criteria and weights
+(:func:`analysis.validation.case.reference_criteria`, 1/n_g per maneuver) and ranges
+measured over a 64-point Sobol' design of the quick CVs on the generic base (the
+normalisation of the quick case's first generation).
+
+Results (MF 6.1 sample, default car, 2026-12-13; Err and per maneuver in %; ``+`` rows are
+the clone with those groups copied)::
+
+    real                            Err   0.00
+    clone (56 CVs)                  Err  20.20  ramp 3.95 sine 2.59 step 3.95 freq 2.50 brake 7.21
+    clone + RVY                     Err   4.91  ramp 1.22 sine 1.03 step 0.56 freq 0.53 brake 1.57
+    + RVY + aligning (Q*Z, SSZ)     Err   4.31  ramp 0.79 sine 1.38 step 1.21 freq 0.16 brake 0.77
+    + RVY + combined lateral (R*Y)  Err   7.97  ramp 1.74 sine 0.85 step 0.64 freq 0.76 brake 3.97
+    + RVY + lateral pure (P*Y)      Err   4.54  ramp 1.10 sine 0.48 step 0.94 freq 0.61 brake 1.42
+    + RVY + longitudinal (P*X)      Err   4.95  ramp 0.86 sine 1.17 step 0.92 freq 0.35 brake 1.64
+
+The κ-induced side force S_Vyκ (RVY1-6) is three quarters of the floor. The sample's RVY3 = 121
+(camber term) with RVY5 = -0.006 and RVY6 = -380 makes a camber-dependent side force that
+saturates at |κ| ≈ 0.5 %, the drive slip of constant-speed cornering. The catalogue's only CV
+there, ``fy_kappa_induced``, is a value at κ = ±0.15 and γ = 0 on the base's own shape. The
+CVs this points to are the κ-induced force at drive slip, its camber sensitivity and its
+saturation slip (RVY1, RVY3, RVY6). No other single group explains more than about half a
+percent of what is left; copying the combined-slip lateral group (R*Y) with RVY makes it worse
+(the clone's other combined-slip parameters were fitted to the base's R*Y).
+
+Run: ``.venv/bin/python benchmarks/validation_floor.py [--tire FILE.tir] [--n 64]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+if str(REPO) not in sys.path:
+    sys.path.insert(0, str(REPO))
+
+DEFAULT_TIRE = REPO.parent / "shared" / "tires" / "MagicFormula61_Paramerters.tir"
+#: MF parameter groups copied from the real tire into the clone (name prefixes).
+GROUPS: dict[str, tuple[str, ...]] = {
+    "RVY": ("RVY",),
+    "RVY + aligning (Q*Z, SSZ)": ("RVY", "QBZ", "QCZ", "QDZ", "QEZ", "QHZ", "SSZ"),
+    "RVY + combined lateral (R*Y)": ("RVY", "RBY", "RCY", "REY", "RHY"),
+    "RVY + lateral pure (P*Y)": ("RVY", "PCY", "PDY", "PEY", "PHY", "PKY", "PVY"),
+    "RVY + longitudinal (P*X)": ("RVY", "PCX", "PDX", "PEX", "PHX", "PKX", "PVX"),
+}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--tire", type=Path, default=DEFAULT_TIRE)
+    ap.add_argument("--n", type=int, default=64, help="Sobol' designs for the ranges.")
+    args = ap.parse_args(argv)
+
+    from analysis.studies import sample
+    from analysis.validation.case import (
+        QUICK_CVS,
+        VALIDATION_MANEUVERS,
+        neutral_base_text,
+        reference_criteria,
+    )
+    from ga.base import Objective
+    from sim.evaluation import evaluate
+    from sim.omc import get_omc
+    from sim.tire.cv_catalogue import cv_names, default_bounds
+    from sim.tire.cv_translate import cv_to_mf, mf_to_cv
+    from sim.tire.parameters import MFParameterBatch
+    from sim.tire.tir_io import parse_tir, read_tir
+    from sim.vehicle.parameters import DEFAULT_VEHICLE
+
+    maneuvers = list(VALIDATION_MANEUVERS)
+    real_file = read_tir(args.tire)
+    real = real_file.to_batch()
+    base = parse_tir(neutral_base_text(real_file)).to_batch()
+    crit = reference_criteria(real, DEFAULT_VEHICLE, VALIDATION_MANEUVERS)
+    names = list(crit.names)
+    lb, ub = default_bounds(list(QUICK_CVS))
+    X = sample("metamodel", lb, ub, args.n, 0)
+    Y = evaluate(X, base, DEFAULT_VEHICLE, maneuvers, names, cv_names=list(QUICK_CVS)).omc
+    objective = Objective.create(crit.values, [crit.weights[n] for n in names], None, names)
+    objective = objective.with_ranges_from(Y)
+    group_of = [get_omc(n).maneuver for n in names]
+
+    def report(label: str, tires: MFParameterBatch) -> None:
+        o = evaluate(tires, None, DEFAULT_VEHICLE, maneuvers, names).omc
+        terms = np.abs((o[0] - objective.targets) / objective.ranges) * objective.weights * 100
+        per = [float(np.nansum(terms[[i for i, g in enumerate(group_of) if g == m]]))
+               for m in maneuvers]  # fmt: skip
+        short = {"ramp_steer": "ramp", "single_sine": "sine", "step_steer": "step",
+                 "frequency_response": "freq", "straight_braking": "brake"}  # fmt: skip
+        cols = " ".join(f"{short.get(m, m)} {v:4.2f}" for m, v in zip(maneuvers, per, strict=True))
+        print(f"{label:<37} Err {float(objective.error(o)[0]):6.2f}  {cols}", flush=True)
+
+    every = list(cv_names(real.version))
+    cvs = mf_to_cv(real, every)
+    ok = np.isfinite(cvs[0])
+    used = [n for n, k in zip(every, ok, strict=True) if k]
+    clone = cv_to_mf(cvs[:, ok], base, used).params
+    report("real", real)
+    report(f"clone ({len(used)} CVs)", clone)
+    for label, prefixes in GROUPS.items():
+        values = {k: float(v[0]) for k, v in clone.values.items()}
+        values.update({k: float(v[0]) for k, v in real.values.items() if k.startswith(prefixes)})
+        report(f"clone + {label}", MFParameterBatch.from_dict(values))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
