@@ -27,12 +27,21 @@ the clone with those groups copied)::
     + RVY + lateral pure (P*Y)      Err   4.54  ramp 1.10 sine 0.48 step 0.94 freq 0.61 brake 1.42
     + RVY + longitudinal (P*X)      Err   4.95  ramp 0.86 sine 1.17 step 0.92 freq 0.35 brake 1.64
 
+S_Vyκ by characteristic values instead of the real RVY (the last three rows)::
+
+    clone + S_Vyk value, camber, saturation slip  Err 14.16
+    clone + S_Vyk ... + alpha decay (RVY4)        Err  8.48
+    clone + S_Vyk ... + load change (RVY2)        Err  4.91  (= the RVY copy)
+
 The κ-induced side force S_Vyκ (RVY1-6) is three quarters of the floor. The sample's RVY3 = 121
 (camber term) with RVY5 = -0.006 and RVY6 = -380 makes a camber-dependent side force that
 saturates at |κ| ≈ 0.5 %, the drive slip of constant-speed cornering. The catalogue's only CV
 there, ``fy_kappa_induced``, is a value at κ = ±0.15 and γ = 0 on the base's own shape. The
-CVs this points to are the κ-induced force at drive slip, its camber sensitivity and its
-saturation slip (RVY1, RVY3, RVY6). No other single group explains more than about half a
+CVs this points to: the κ-induced force at drive slip, its camber sensitivity, its
+saturation slip, its decay with slip angle and its load change (RVY1, RVY3, RVY6, RVY4,
+RVY2); the first three alone leave 14 %. An experiment with the first three as extra design
+variables of the quick case (CMA-ES, 40 × 24) ended at 12.8 % against 9.3 % without them:
+more dimensions, the same budget. No other single group explains more than about half a
 percent of what is left; copying the combined-slip lateral group (R*Y) with RVY makes it worse
 (the clone's other combined-slip parameters were fitted to the base's R*Y).
 
@@ -118,7 +127,33 @@ def main(argv: list[str] | None = None) -> int:
         values = {k: float(v[0]) for k, v in clone.values.items()}
         values.update({k: float(v[0]) for k, v in real.values.items() if k.startswith(prefixes)})
         report(f"clone + {label}", MFParameterBatch.from_dict(values))
+    # S_Vyk described by characteristic values instead (what CVs of it would carry)
+    rv = {k: float(real.values[k][0]) for k in ("RVY1", "RVY2", "RVY3", "RVY4", "RVY5", "RVY6")}
+    sat = np.sin(rv["RVY5"] * np.arctan(rv["RVY6"] * 1e3))  # the shape's saturated value
+    chars = {"force": rv["RVY1"] * sat, "camber": rv["RVY3"] * sat, "load": rv["RVY2"] * sat,
+             "kappa_half": 1.0 / abs(rv["RVY6"])}  # fmt: skip
+    for label, keep in (("value, camber, saturation slip", ()), ("... + alpha decay", ("RVY4",)),
+                        ("... + load change", ("RVY4", "RVY2"))):  # fmt: skip
+        values = {k: float(v[0]) for k, v in clone.values.items()}
+        values.update(_svyk_from_chars(chars, rv, keep))
+        report(f"clone + S_Vyk {label}", MFParameterBatch.from_dict(values))
     return 0
+
+
+def _svyk_from_chars(chars: dict, real_rvy: dict, keep: tuple[str, ...]) -> dict[str, float]:
+    """RVY1-6 of a κ-induced side force given by characteristic values: its saturated value
+    per μF_z at γ = 0 (``force``), its camber sensitivity (``camber``, per rad), its load
+    change (``load``) and the slip of half saturation (``kappa_half``); RVY5 small (a
+    saturating shape), RVY2 = 0 and the base's RVY4 unless named in ``keep``."""
+    rvy5 = 0.01
+    sat = np.sin(rvy5 * np.pi / 2)
+    out = {"RVY1": chars["force"] / sat, "RVY3": chars["camber"] / sat, "RVY2": 0.0,
+           "RVY5": rvy5, "RVY6": 1.0 / chars["kappa_half"]}  # fmt: skip
+    if "RVY2" in keep:
+        out["RVY2"] = chars["load"] / sat
+    if "RVY4" in keep:
+        out["RVY4"] = real_rvy["RVY4"]
+    return out
 
 
 if __name__ == "__main__":
