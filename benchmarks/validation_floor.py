@@ -39,9 +39,7 @@ saturates at |κ| ≈ 0.5 %, the drive slip of constant-speed cornering. The cat
 there, ``fy_kappa_induced``, is a value at κ = ±0.15 and γ = 0 on the base's own shape. The
 CVs this points to: the κ-induced force at drive slip, its camber sensitivity, its
 saturation slip, its decay with slip angle and its load change (RVY1, RVY3, RVY6, RVY4,
-RVY2); the first three alone leave 14 %. An experiment with the first three as extra design
-variables of the quick case (CMA-ES, 40 × 24) ended at 12.8 % against 9.3 % without them:
-more dimensions, the same budget. No other single group explains more than about half a
+RVY2); the first three alone leave 14 %. No other single group explains more than about half a
 percent of what is left; copying the combined-slip lateral group (R*Y) with RVY makes it worse
 (the clone's other combined-slip parameters were fitted to the base's R*Y).
 
