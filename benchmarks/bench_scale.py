@@ -82,8 +82,8 @@ Findings:
   0.90-1.28 times as long per individual (median 1.08). The speed-up follows that ratio
   (1.52 where it was 1.21, 2.13 where it was 0.90), not the service, whose share of a
   generation is 1.8 / 2.9 % and of a batch 0.5 / 1.2 % (x1 / x2). Median over all 18 rounds:
-  about 1.77x. Measured by ``poll_s``: 0.2 s and 2.0 s interleaved gave 2.15 / 1.83 / 1.60 /
-  1.73, i.e. no effect beyond the noise (an idle coordinator pass costs 6.7 ms of CPU).
+  about 1.77x. Measured by ``poll_s`` (interleaved): 2.15x and 1.60x at 0.2 s, 1.83x and 1.73x
+  at 2.0 s, i.e. no effect beyond the noise (an idle coordinator pass costs 6.7 ms of CPU).
 * The coordinator's serial path per generation (store the last batch, tell/ask and insert
   the next generation, lease and submit) was 62 ms at population 120: leasing a generation's
   rows is now one UPDATE and inserting them one executemany (dispatch 15 -> 5 ms, tell/ask
