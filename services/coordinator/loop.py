@@ -413,7 +413,7 @@ class Coordinator:
             if phase in (sg.PARTIAL, sg.MODELED):
                 if model is None:  # being fitted outside this transaction (after a restart)
                     return False
-                sg.rank_generation(s, job, gen, rows, omc, model)
+                sg.rank_generation(job, gen, rows, omc, model)
                 return True
             if phase in (sg.CHECK, sg.FALLBACK):
                 summary = self._tell_checked(s, job, gen, rows, omc, events)
@@ -488,8 +488,8 @@ class Coordinator:
         The optimizer is not told the DoE (it starts as in a plain run of the same seed).
         """
         sg.store_split(job, model)
-        summary = self._close_generation(job, gen, err, float(np.min(err)), None, None)
-        summary["best_so_far"] = gen.best_error
+        best = float(np.min(err))
+        summary = self._close_generation(job, gen, err, best, None, best)
         events.append(("generation", summary))
         opt = optimizer_from_json(gen.optimizer_state)
         x = opt.ask()
@@ -595,16 +595,9 @@ class Coordinator:
             ).all()  # fmt: skip
             if not pending:
                 return False
-            gen_size = s.scalar(
-                select(Generation.size).where(
-                    Generation.job_id == job_id, Generation.number == pending[0].generation
-                )
-            )  # fmt: skip
-            if job.context.get("surrogate") is not None:  # phases re-open a few rows at a time
-                gen_size = len(pending)
-            per_batch = max(
+            per_batch = max(  # what is pending: a new generation, re-opened or reclaimed rows
                 1,
-                math.ceil(gen_size / (self.executor.slots * self.settings.batches_per_worker)),
+                math.ceil(len(pending) / (self.executor.slots * self.settings.batches_per_worker)),
             )
             if ex.attempts_at_dispatch:  # the batch starts now (local pool)
                 owner, expires = ex.owner, now + timedelta(seconds=self.settings.lease_s)

@@ -48,7 +48,7 @@ from collections import OrderedDict
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from sqlalchemy import select
+from sqlalchemy import func, select
 
 from services.db.models import Generation, Individual, Job
 from services.objective import objective_of, omc_matrix
@@ -164,8 +164,6 @@ class ModelCache:
             if exc is not None:
                 raise FitError(f"optimizer.surrogate: the meta-model fit failed: {exc}")
             self.put(job_id, running.result())
-        from sqlalchemy import func
-
         with db.transaction() as s:
             job = s.get(Job, job_id)
             ctx = job.context or {}
@@ -174,7 +172,7 @@ class ModelCache:
             gen = s.scalars(select(Generation).where(Generation.job_id == job_id)
                             .order_by(Generation.number.desc()).limit(1)).first()  # fmt: skip
             if gen is None or (gen.surrogate or {}).get("phase") not in NEEDS_MODEL:
-                return self.get(job_id)
+                return None
             open_rows = s.scalar(select(func.count()).select_from(Individual).where(
                 Individual.job_id == job_id, Individual.generation == gen.number,
                 Individual.status.in_([IndividualStatus.PENDING, IndividualStatus.LEASED]),
@@ -210,8 +208,8 @@ def _plain(a: np.ndarray) -> list[float | None]:
     return [None if not math.isfinite(v) else float(v) for v in np.asarray(a, dtype=float)]
 
 
-def rank_generation(s: Session, job: Job, gen: Generation, rows: list[Individual],
-                    omc: np.ndarray, model: TrainedMetaModel) -> None:  # fmt: skip
+def rank_generation(job: Job, gen: Generation, rows: list[Individual], omc: np.ndarray,
+                    model: TrainedMetaModel) -> None:  # fmt: skip
     """``partial``/``modeled`` complete: store Err_meta, re-open the best k for a full run."""
     sur = job.context["surrogate"]
     names = list(job.objective["names"])
@@ -240,28 +238,38 @@ def store_split(job: Job, model: TrainedMetaModel) -> None:
 
 def close_check(gen: Generation, rows: list[Individual], omc: np.ndarray,
                 settings: dict) -> tuple[np.ndarray, np.ndarray, float] | None:  # fmt: skip
-    """``check`` complete: ``(told errors, told OMC, best real error)`` if Kendall's τ passes
-    (the rest become MODELED), else None (the rest re-opened: phase ``fallback``)."""
+    """``check`` complete: Kendall's τ_b between Err_meta and the real Err of the re-simulated
+    best k decides. Passed: ``(told errors, told OMC, best real error)`` -- real for the k,
+    ``Err_meta`` shifted behind the k's worst for the rest, which become MODELED. Failed (or
+    undefined): None, the rest re-opened (phase ``fallback``)."""
+    from scipy.stats import kendalltau
+
     top = gen.surrogate["top"]
-    tau = check_generation(gen, rows, settings)
+    in_top = set(top)
+    rest = [i for i in range(len(rows)) if i not in in_top]
+    e_top = np.array([rows[i].error for i in top], dtype=float)
+    meta_top = [rows[i].meta_error for i in top]
+    tau = float(kendalltau(meta_top, e_top).statistic) if len(top) >= 2 else math.nan
     if not (math.isfinite(tau) and tau >= float(settings["tau_min"])):
-        for i in set(range(len(rows))) - set(top):
+        for i in rest:
             reopen(rows[i])
         gen.surrogate = {**gen.surrogate, "phase": FALLBACK, "tau": tau, "full": len(rows)}
         return None
-    told = told_errors(gen, rows)
+    told = np.array([r.meta_error for r in rows], dtype=float)
+    told[top] = e_top
+    if rest:
+        told[rest] += max(0.0, float(e_top.max() - told[rest].min()))
     told_omc = np.array([[np.nan if v is None else v for v in (r.meta_omc or [])] for r in rows],
                         dtype=float)  # fmt: skip
+    told_omc[top] = omc[top]
     modeled = 0
-    for i, r in enumerate(rows):
-        if i in set(top):
-            told_omc[i] = omc[i]
-        elif r.status in (IndividualStatus.DONE, IndividualStatus.MODELED):
-            r.status = IndividualStatus.MODELED  # INVALID/ABANDONED partial rows keep theirs
+    for i in rest:
+        if rows[i].status in (IndividualStatus.DONE, IndividualStatus.MODELED):
+            rows[i].status = IndividualStatus.MODELED  # INVALID/ABANDONED rows keep theirs
             modeled += 1
     gen.surrogate = {**gen.surrogate, "mode": "surrogate", "tau": tau, "full": len(top),
                      "modeled": modeled}  # fmt: skip
-    return told, told_omc, float(min(rows[i].error for i in top))
+    return told, told_omc, float(e_top.min())
 
 
 def reopen(r: Individual) -> None:
@@ -276,32 +284,6 @@ def reopen(r: Individual) -> None:
     r.attempt = 0
     r.error = None
     r.lease_owner = r.lease_expires_at = None
-
-
-def check_generation(gen: Generation, rows: list[Individual], settings: dict) -> float:
-    """Kendall's τ_b between Err_meta and the real Err of the re-simulated best k."""
-    from scipy.stats import kendalltau
-
-    top = gen.surrogate["top"]
-    if len(top) < 2:
-        return math.nan
-    meta = [rows[i].meta_error for i in top]
-    real = [rows[i].error for i in top]
-    tau = float(kendalltau(meta, real).statistic)
-    return tau
-
-
-def told_errors(gen: Generation, rows: list[Individual]) -> np.ndarray:
-    """Errors told after a passed check: real for the best k, shifted Err_meta for the rest."""
-    top = set(gen.surrogate["top"])
-    e_top = np.array([rows[i].error for i in sorted(top)], dtype=float)
-    rest = [i for i in range(len(rows)) if i not in top]
-    told = np.array([r.meta_error for r in rows], dtype=float)
-    for i in top:
-        told[i] = rows[i].error
-    if rest:
-        told[rest] += max(0.0, float(e_top.max() - told[rest].min()))
-    return told
 
 
 def first_phase(context: dict) -> str:
@@ -338,8 +320,7 @@ def summary(s: Session, job: Job, best: Individual | None,
         if have:
             pred[[names.index(n) for n in have]] = model.predict(
                 np.array([best.genome], dtype=float), have)[0]  # fmt: skip
-        claim = float(objective_of(job.objective).error(
-            np.where(np.isfinite(pred), pred, o)[None, :])[0])  # fmt: skip
+        claim = float(objective_of(job.objective).error(pred[None, :])[0])
     return {
         "settings": {k: sur[k] for k in ("model", "doe_size", "folds", "top_k_frac",
                                          "min_top_k", "tau_min", "gate")},

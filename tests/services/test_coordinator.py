@@ -15,19 +15,15 @@ from sqlalchemy import func, select
 
 from ga.base import MISSING_PENALTY, Objective
 from ga.factory import make_optimizer
-from services.config import Settings
 from services.coordinator import Coordinator
-from services.db.engine import Database
-from services.db.migrate import ensure_schema
 from services.db.models import Generation, Individual, Job, JobEvent
 from services.evaluation import BatchResult
 from services.executors import LocalExecutor
-from services.executors.base import Executor
 from services.jobs import QuotaError, cancel_job, create_job
-from services.security import create_key
 from services.spec import JobSpec, resolve_spec
 from services.states import IndividualStatus, JobStatus
 from tests.paths import MF61_TIR, MF62_TIR
+from tests.services.doubles import DroppingExecutor
 
 SPEC = {
     "base_tire": {"tir": MF62_TIR.read_text()},
@@ -69,25 +65,6 @@ def library_run(data: dict):
 @pytest.fixture(scope="module")
 def reference():
     return library_run(SPEC)
-
-
-@pytest.fixture(scope="module")
-def executor():
-    ex = LocalExecutor(2)
-    yield ex
-    ex.close()
-
-
-@pytest.fixture
-def service(tmp_path):
-    url = f"sqlite:///{tmp_path / 'svc.db'}"
-    ensure_schema(url)
-    db = Database(url)
-    with db.transaction() as s:
-        create_key(s, "alice")
-    settings = Settings(database_url=url, workers=2, poll_s=0.02)
-    yield db, settings
-    db.dispose()
 
 
 def _submit(db, settings, data=SPEC) -> str:
@@ -184,34 +161,6 @@ def test_crash_mid_generation_resumes_to_the_same_result(service, reference):
     keys = [(r.generation, r.index) for r in rows]
     assert len(keys) == len(set(keys))
     assert max(r.attempt for r in rows if r.generation == 1) == 2  # re-leased once
-
-
-class DroppingExecutor(Executor):
-    """Forwards batches to a real executor but silently loses every batch holding ``lost``."""
-
-    def __init__(self, inner: Executor, lost: set[int]) -> None:
-        self.inner, self.lost = inner, lost
-        self.owner = inner.owner
-        self.dropped = 0
-
-    @property
-    def slots(self) -> int:
-        return self.inner.slots
-
-    def submit(self, request) -> None:
-        if self.lost & set(request.ids):
-            self.dropped += 1
-            return
-        self.inner.submit(request)
-
-    def completed(self) -> list[BatchResult]:
-        return self.inner.completed()
-
-    def wait(self, timeout: float) -> None:
-        self.inner.wait(timeout)
-
-    def close(self) -> None:
-        pass
 
 
 def test_lost_batches_are_retried_then_abandoned(service, executor):

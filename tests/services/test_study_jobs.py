@@ -13,14 +13,9 @@ import pytest
 from pydantic import ValidationError
 from sqlalchemy import select
 
-from services.config import Settings
 from services.coordinator import Coordinator
-from services.db.engine import Database
-from services.db.migrate import ensure_schema
 from services.db.models import Individual, Job, JobEvent
-from services.executors import LocalExecutor
 from services.jobs import create_job
-from services.security import create_key
 from services.spec import JobSpec
 from services.states import JobStatus
 from tests.paths import MF61_TIR
@@ -39,24 +34,6 @@ def spec(kind: str, n: int, **study) -> dict:
         "study": {"n": n, "omc": OMC, **study},
         "seed": 3,
     }
-
-
-@pytest.fixture(scope="module")
-def executor():
-    ex = LocalExecutor(2)
-    yield ex
-    ex.close()
-
-
-@pytest.fixture
-def service(tmp_path):
-    url = f"sqlite:///{tmp_path / 'svc.db'}"
-    ensure_schema(url)
-    db = Database(url)
-    with db.transaction() as s:
-        create_key(s, "alice")
-    yield db, Settings(database_url=url, workers=2, poll_s=0.02)
-    db.dispose()
 
 
 def _run(service, executor, data: dict) -> tuple[Job, list[Individual], list[JobEvent]]:

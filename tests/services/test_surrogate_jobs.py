@@ -13,15 +13,11 @@ import numpy as np
 import pytest
 from sqlalchemy import select
 
-from services.config import Settings
 from services.coordinator import Coordinator
-from services.db.engine import Database
-from services.db.migrate import ensure_schema
 from services.db.models import Generation, Individual, Job, JobEvent
 from services.evaluation import BatchResult
 from services.executors import LocalExecutor
 from services.jobs import create_job
-from services.security import create_key
 from services.spec import JobSpec
 from services.states import IndividualStatus, JobStatus
 from tests.services.surrogate_case import (
@@ -37,24 +33,6 @@ from tests.services.surrogate_case import (
 @pytest.fixture(scope="module")
 def reference():
     return library_run(SPEC)
-
-
-@pytest.fixture(scope="module")
-def executor():
-    ex = LocalExecutor(2)
-    yield ex
-    ex.close()
-
-
-@pytest.fixture
-def service(tmp_path):
-    url = f"sqlite:///{tmp_path / 'svc.db'}"
-    ensure_schema(url)
-    db = Database(url)
-    with db.transaction() as s:
-        create_key(s, "alice")
-    yield db, Settings(database_url=url, workers=2, poll_s=0.02)
-    db.dispose()
 
 
 def _submit(db, settings, data=SPEC) -> str:
@@ -286,7 +264,7 @@ def test_an_abandoned_partial_row_stays_abandoned(service, executor):
     penalty and keep that status through the check: neither re-opened nor 'modelled', their
     penalty announced once, and the model ranks them last."""
     from ga.base import MISSING_PENALTY
-    from tests.services.test_coordinator import DroppingExecutor
+    from tests.services.doubles import DroppingExecutor
 
     class LosePartialBatch(DroppingExecutor):
         """Loses generation 1's first partial batch, and every re-dispatch of its rows."""
