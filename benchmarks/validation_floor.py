@@ -67,6 +67,9 @@ GROUPS: dict[str, tuple[str, ...]] = {
     "RVY + lateral pure (P*Y)": ("RVY", "PCY", "PDY", "PEY", "PHY", "PKY", "PVY"),
     "RVY + longitudinal (P*X)": ("RVY", "PCX", "PDX", "PEX", "PHX", "PKX", "PVX"),
 }
+#: The κ-induced side-force CVs added after this script's first diagnosis (ADR 0009).
+SVYK_NEW = ("fy_kappa_induced_camber", "fy_kappa_induced_load", "kappa_induced_slip_ratio",
+            "kappa_induced_alpha_ratio")  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -121,37 +124,20 @@ def main(argv: list[str] | None = None) -> int:
     clone = cv_to_mf(cvs[:, ok], base, used).params
     report("real", real)
     report(f"clone ({len(used)} CVs)", clone)
+    old = [n for n in used if n not in SVYK_NEW]
+    report(f"clone, before the S_Vyk CVs ({len(old)})", cv_to_mf(cvs[:, ok][:, [used.index(n)
+           for n in old]], base, old).params)  # fmt: skip
     for label, prefixes in GROUPS.items():
         values = {k: float(v[0]) for k, v in clone.values.items()}
         values.update({k: float(v[0]) for k, v in real.values.items() if k.startswith(prefixes)})
         report(f"clone + {label}", MFParameterBatch.from_dict(values))
-    # S_Vyk described by characteristic values instead (what CVs of it would carry)
-    rv = {k: float(real.values[k][0]) for k in ("RVY1", "RVY2", "RVY3", "RVY4", "RVY5", "RVY6")}
-    sat = np.sin(rv["RVY5"] * np.arctan(rv["RVY6"] * 1e3))  # the shape's saturated value
-    chars = {"force": rv["RVY1"] * sat, "camber": rv["RVY3"] * sat, "load": rv["RVY2"] * sat,
-             "kappa_half": 1.0 / abs(rv["RVY6"])}  # fmt: skip
-    for label, keep in (("value, camber, saturation slip", ()), ("... + alpha decay", ("RVY4",)),
-                        ("... + load change", ("RVY4", "RVY2"))):  # fmt: skip
-        values = {k: float(v[0]) for k, v in clone.values.items()}
-        values.update(_svyk_from_chars(chars, rv, keep))
-        report(f"clone + S_Vyk {label}", MFParameterBatch.from_dict(values))
+    # RVY5 (the slip shape beyond the two slips the CVs fix) is the base's: how much it matters
+    for rvy5 in (1.0, 0.5, float(real.values["RVY5"][0])):
+        values = {k: float(v[0]) for k, v in base.values.items()}
+        values["RVY5"] = rvy5
+        b5 = MFParameterBatch.from_dict(values)
+        report(f"clone on a base with RVY5 = {rvy5:g}", cv_to_mf(cvs[:, ok], b5, used).params)
     return 0
-
-
-def _svyk_from_chars(chars: dict, real_rvy: dict, keep: tuple[str, ...]) -> dict[str, float]:
-    """RVY1-6 of a κ-induced side force given by characteristic values: its saturated value
-    per μF_z at γ = 0 (``force``), its camber sensitivity (``camber``, per rad), its load
-    change (``load``) and the slip of half saturation (``kappa_half``); RVY5 small (a
-    saturating shape), RVY2 = 0 and the base's RVY4 unless named in ``keep``."""
-    rvy5 = 0.01
-    sat = np.sin(rvy5 * np.pi / 2)
-    out = {"RVY1": chars["force"] / sat, "RVY3": chars["camber"] / sat, "RVY2": 0.0,
-           "RVY5": rvy5, "RVY6": 1.0 / chars["kappa_half"]}  # fmt: skip
-    if "RVY2" in keep:
-        out["RVY2"] = chars["load"] / sat
-    if "RVY4" in keep:
-        out["RVY4"] = real_rvy["RVY4"]
-    return out
 
 
 if __name__ == "__main__":

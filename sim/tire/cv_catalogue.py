@@ -90,6 +90,14 @@ ALPHA_MZR_REF: float = math.radians(3.0)
 COMBINED_ALPHA: float = math.radians(3.0)
 #: Slip-ratio magnitudes of the two Fy-loss CVs (each the mean of drive +k and brake -k).
 COMBINED_KAPPAS: tuple[float, float] = (0.05, 0.15)
+#: Slip angle of the κ-induced side force's value, camber and load CVs [rad].
+INDUCED_ALPHA: float = 0.0
+#: Drive slip of the κ-induced side force's slip-shape CV (constant-speed cornering).
+KAPPA_DRIVE: float = 0.005
+#: Slip angles of the κ-induced side force's slip-angle decay CV [rad] = 1 and 4 deg.
+INDUCED_ALPHAS: tuple[float, float] = (math.radians(1.0), math.radians(4.0))
+#: Half step of the κ-induced side force's camber secant [rad] = 1 deg.
+INDUCED_GAMMA_STEP: float = math.radians(1.0)
 #: Braking slip ratio at which the loss of Fx under slip angle is measured.
 COMBINED_KAPPA: float = -0.05
 #: Slip angles of the two Fx-loss CVs [rad] = 2 and 6 deg.
@@ -785,12 +793,67 @@ CATALOGUE: tuple[CharacteristicValue, ...] = (
         "ΔF_y(κ)",
         "N",
         "combined",
-        "kappa-induced lateral force at alpha = 3 deg: (Fy(3 deg, +0.15) - Fy(3 deg, -0.15))/2, "
-        "FNOMIN (signed; MF SVyk).",
-        -200.0,
-        200.0,
+        "kappa-induced lateral force at alpha = 0: (Fy(0, +0.15) - Fy(0, -0.15))/2, camber 0, "
+        "FNOMIN (signed; the side force of straight braking or driving; MF S_Vyk).",
+        -300.0,
+        300.0,
         phys=(-1e5, 1e5),
         mf=("RVY1",),
+    ),
+    _cv(
+        "fy_kappa_induced_camber",
+        "∂ΔF_y(κ)/∂γ",
+        "N/rad",
+        "combined",
+        "Camber sensitivity of the kappa-induced lateral force: the secant of "
+        "(Fy(0, +0.15) - Fy(0, -0.15))/2 over camber -1 .. +1 deg, FNOMIN (MF S_Vyk "
+        "through RVY3).",
+        -12000.0,
+        12000.0,
+        display=_NDEG,
+        phys=(-1e7, 1e7),
+        mf=("RVY3",),
+    ),
+    _cv(
+        "fy_kappa_induced_load",
+        "Δ(ΔF_y(κ)/F_z)",
+        "-",
+        "combined",
+        "Load change of the kappa-induced lateral force per unit load: "
+        "ΔFy(κ)/Fz at 0.5 FNOMIN minus at FNOMIN (alpha = 0, kappa = ±0.15, camber 0; "
+        "MF S_Vyk through RVY2).",
+        -0.03,
+        0.03,
+        display=_PCT,
+        phys=(-10.0, 10.0),
+        mf=("RVY2",),
+    ),
+    _cv(
+        "kappa_induced_slip_ratio",
+        "S_Vyκ(κ_d)/S_Vyκ(κ2)",
+        "-",
+        "combined",
+        "Slip shape of the kappa-induced lateral force: its value at drive slip 0.005 over its "
+        "value at 0.15 (1/30: linear in kappa, 1: saturated by 0.5 % slip; MF "
+        "sin(RVY5 atan(RVY6 kappa)) with the base's RVY5).",
+        0.1,
+        0.9,
+        display=_PCT,
+        phys=(0.005 / 0.15, 1.0),
+        mf=("RVY6",),
+    ),
+    _cv(
+        "kappa_induced_alpha_ratio",
+        "S_Vyκ(α2)/S_Vyκ(α1)",
+        "-",
+        "combined",
+        "Decay of the kappa-induced lateral force with slip angle: its value at 4 deg over its "
+        "value at 1 deg (1: no decay, 1/4: the fastest; MF cos(atan(RVY4 alpha))).",
+        0.3,
+        0.9,
+        display=_PCT,
+        phys=(0.25, 1.0),
+        mf=("RVY4",),
     ),
     _cv(
         "fx_alpha_loss_1",

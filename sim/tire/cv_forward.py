@@ -11,13 +11,13 @@ rolling-resistance forms) are public.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from types import SimpleNamespace
 
 import numpy as np
 
 from sim.tire import cv_catalogue as cat
 from sim.tire.cv_aligning import fw_aligning
 from sim.tire.cv_common import Ref, col, safe_div
+from sim.tire.cv_kappa_induced import fw_kappa_induced
 from sim.tire.cv_pure_slip import (
     PURE_FX,
     PURE_FY,
@@ -71,25 +71,13 @@ def weight(B: _F, C: _F, E: _F, SH: _F, s: _F) -> _F:
     return np.cos(C * np.arctan(phi(B * (s + SH), E))) / np.cos(C * np.arctan(phi(B * SH, E)))
 
 
-def svyk(p: Mapping[str, _F], ref: Ref, lat0: SimpleNamespace, kappa: float) -> _F:
-    """kappa-induced side force SVyk at COMBINED_ALPHA, FNOMIN (eqs. 4.E66-4.E67)."""
-    DVyk = lat0.mu * ref.F0 * (p["RVY1"] + p["RVY2"] * ref.dfz0)
-    DVyk = DVyk / np.sqrt(1 + (p["RVY4"] * cat.COMBINED_ALPHA) ** 2)
-    return DVyk * np.sin(p["RVY5"] * np.arctan(p["RVY6"] * kappa)) * p["LVYKA"]
-
-
 def _fw_combined(p: Mapping[str, _F], ref: Ref, out: dict[str, _F]) -> None:
-    lat0 = lateral(p, ref, ref.F0)
-    fy0 = curve(lat0, np.full(np.shape(lat0.K), cat.COMBINED_ALPHA))
+    """The Fy and Fx loss CVs (the κ-induced side force S_Vyk, odd in κ, cancels in the mean;
+    its CVs are :mod:`sim.tire.cv_kappa_induced`)."""
     Byk, Cyk, Eyk, SHyk = gyk_coeffs(p, ref)
-
-    def fy(k: float) -> _F:
-        return weight(Byk, Cyk, Eyk, SHyk, k) * fy0 + svyk(p, ref, lat0, k)
-
     for k, name in zip(cat.COMBINED_KAPPAS, ("fy_kappa_loss_1", "fy_kappa_loss_2"), strict=True):
-        out[name] = 1.0 - safe_div(fy(k) + fy(-k), 2 * fy0)
-    k2 = cat.COMBINED_KAPPAS[1]
-    out["fy_kappa_induced"] = 0.5 * (fy(k2) - fy(-k2))
+        g_mean = 0.5 * (weight(Byk, Cyk, Eyk, SHyk, k) + weight(Byk, Cyk, Eyk, SHyk, -k))
+        out[name] = 1.0 - g_mean
     Bxa, Cxa, Exa, SHxa = gxa_coeffs(p, ref)
     for a, name in zip(cat.COMBINED_ALPHAS, ("fx_alpha_loss_1", "fx_alpha_loss_2"), strict=True):
         out[name] = 1.0 - weight(Bxa, Cxa, Exa, SHxa, a)
@@ -247,6 +235,8 @@ def forward(
                 if batch is None:
                     batch = MFParameterBatch(version, dict(p))
                 _fw_camber(p, ref, out, version, batch)
+            elif blk == "kappa_induced":
+                fw_kappa_induced(p, ref, out, version)
             elif blk == "vertical":
                 _fw_vertical(p, ref, out)
             elif blk == "pressure":

@@ -27,6 +27,7 @@ from sim.tire.cv_forward import (
     vertical_q,
 )
 from sim.tire.cv_inverse_slip import inv_combined, inv_lateral, inv_longitudinal
+from sim.tire.cv_kappa_induced import inv_kappa_induced
 from sim.tire.cv_pure_slip import kya, lateral, longitudinal
 from sim.tire.parameters import MFParameterBatch
 
@@ -228,6 +229,7 @@ _INVERSE: dict[str, _Inversion] = {
 #: ... and blocks whose relations differ between MF 5.2 and 6.x (they take the version).
 _INVERSE_VERSIONED: dict[str, _VersionedInversion] = {
     "camber": _inv_camber,
+    "kappa_induced": inv_kappa_induced,
     "relaxation": _inv_relaxation,
     "rolling": _inv_rolling,
 }

@@ -3,7 +3,7 @@
 One job: the lateral, longitudinal and combined-slip blocks of ``cv_to_mf`` --
 the pure-slip curve shape from its ten CVs (C, E at both loads and branches, SH,
 SV, D; PKY1/PKY2 from the cornering stiffness at two loads) and the
-combined-slip weights (RBY1/RCY1, RVY1, RBX1/RCX1) by nested bracketed roots.
+combined-slip weights (RBY1/RCY1, RBX1/RCX1) by nested bracketed roots.
 """
 
 from __future__ import annotations
@@ -27,14 +27,12 @@ from sim.tire.cv_common import (
     two_load_linear,
     write,
 )
-from sim.tire.cv_forward import gxa_coeffs, gyk_coeffs, svyk, weight
+from sim.tire.cv_forward import gxa_coeffs, gyk_coeffs, weight
 from sim.tire.cv_pure_slip import (
     PURE_FX,
     PURE_FY,
     PureDirection,
-    curve,
     kya,
-    lateral,
     longitudinal,
 )
 from sim.tire.shape import (
@@ -349,24 +347,10 @@ def _inv_weight(
 def inv_combined(
     p: dict[str, _F], ref: Ref, t: Mapping[str, _F], feas: Feasibility, active: _F
 ) -> None:
-    lat0 = lateral(p, ref, ref.F0)
-    fy0 = curve(lat0, np.full(np.shape(lat0.K), cat.COMBINED_ALPHA))
-    k2 = cat.COMBINED_KAPPAS[1]
     _b, _c, Eyk, SHyk = gyk_coeffs(p, ref)
     fac = p["LYKA"] / np.sqrt(1 + (p["RBY2"] * (cat.COMBINED_ALPHA - p["RBY3"])) ** 2)
     _inv_weight(p, t, feas, active, "Gyk", ("fy_kappa_loss_1", "fy_kappa_loss_2"),
                 cat.COMBINED_KAPPAS, Eyk, SHyk, fac, ("RBY1", "RCY1"), symmetric=True)  # fmt: skip
-    # kappa-induced side force (odd part) -> RVY1, linear
-    Byk, Cyk, Eyk, SHyk = gyk_coeffs(p, ref)
-    dG = 0.5 * (weight(Byk, Cyk, Eyk, SHyk, k2) - weight(Byk, Cyk, Eyk, SHyk, -k2))
-    unit = svyk({**p, "RVY1": np.ones_like(p["RVY1"]), "RVY2": np.zeros_like(p["RVY2"])},
-                ref, lat0, k2)  # fmt: skip
-    need = t["fy_kappa_induced"] - dG * fy0
-    none = (unit == 0) & (np.abs(need) <= 1e-9 * np.maximum(np.abs(fy0), 1.0))
-    RVY1 = np.where(none, p["RVY1"], safe_div(need, unit) - p["RVY2"] * ref.dfz0)
-    feas.fail(active & ~np.isfinite(RVY1), lambda i: (
-        "fy_kappa_induced needs RVY5, RVY6, LVYKA != 0 in the base"))  # fmt: skip
-    write(p, {"RVY1": RVY1}, feas, active)
     _b, _c, Exa, SHxa = gxa_coeffs(p, ref)
     fac = p["LXAL"] / np.sqrt(1 + (p["RBX2"] * cat.COMBINED_KAPPA) ** 2)
     _inv_weight(p, t, feas, active, "Gxa", ("fx_alpha_loss_1", "fx_alpha_loss_2"),

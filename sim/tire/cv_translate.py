@@ -54,6 +54,7 @@ Q_FZ2 (notes §1.9); rolling resistance -> QSY1, QSY3, QSY7.
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -115,8 +116,8 @@ class TranslationResult:
 _BLOCKS: tuple[tuple[str, tuple[str, ...], tuple[str, ...]], ...] = (
     ("lateral", tuple(PURE_FY.cvs.values()), ()),  # ky_nom ... alpha_peak_load_ratio
     ("longitudinal", tuple(PURE_FX.cvs.values()), ()),  # kx_nom ... kappa_peak_load_ratio
-    ("combined", ("fy_kappa_loss_1", "fy_kappa_loss_2", "fy_kappa_induced", "fx_alpha_loss_1",
-                  "fx_alpha_loss_2"), ("lateral",)),
+    ("combined", ("fy_kappa_loss_1", "fy_kappa_loss_2", "fx_alpha_loss_1", "fx_alpha_loss_2"),
+     ("lateral",)),
     ("aligning", ("trail_nom", "alpha_mz_zero_nom", "alpha_mz_zero_asym", "alpha_mz_peak_ratio",
                   "alpha_trail_max_nom", "trail_reversal_nom", "mz_residual_nom", "mzr_decay_nom",
                   "mz_fx_lever_nom", "trail_load_ratio"),
@@ -124,6 +125,9 @@ _BLOCKS: tuple[tuple[str, tuple[str, ...], tuple[str, ...]], ...] = (
     ("camber", ("camber_stiffness_nom", "camber_stiffness_load_ratio", "mu_y_camber_change",
                 "ky_camber_change", "camber_mz_stiffness"),
      ("lateral", "longitudinal", "combined", "aligning")),
+    ("kappa_induced", ("fy_kappa_induced", "fy_kappa_induced_camber", "fy_kappa_induced_load",
+                       "kappa_induced_slip_ratio", "kappa_induced_alpha_ratio"),
+     ("lateral", "combined", "camber")),
     ("vertical", ("cz_nom", "cz_progressivity"), ()),
     ("pressure", ("ky_pressure_change", "mu_y_pressure_change", "kx_pressure_change",
                   "mu_x_pressure_change", "cz_pressure_change", "trail_pressure_change",
@@ -298,6 +302,32 @@ def _check_cvs(cvs: np.ndarray | Sequence, names: tuple[str, ...]) -> np.ndarray
     return X
 
 
+#: CVs of recently used single bases (a job translates every batch onto the same base).
+_BASE_CV_CACHE: dict[bytes, dict[str, _F]] = {}
+_BASE_CV_CACHE_SIZE = 16
+
+
+def _base_cvs(base: MFParameterBatch) -> dict[str, _F]:
+    """Every CV of ``base`` (``forward`` over all blocks), cached by content for one tire."""
+    blocks = [n for n, _c, _d in _BLOCKS]
+    if base.size != 1:
+        return forward(_float_values(base), base.version, blocks, base)
+    h = hashlib.blake2b(base.version.encode(), digest_size=16)
+    for k in sorted(base.values):
+        h.update(k.encode())
+        h.update(np.asarray(base.values[k], dtype=float).tobytes())
+    key = h.digest()
+    hit = _BASE_CV_CACHE.get(key)
+    if hit is None:
+        hit = forward(_float_values(base), base.version, blocks, base)
+        for v in hit.values():
+            v.flags.writeable = False
+        if len(_BASE_CV_CACHE) >= _BASE_CV_CACHE_SIZE:
+            _BASE_CV_CACHE.pop(next(iter(_BASE_CV_CACHE)))
+        _BASE_CV_CACHE[key] = hit
+    return dict(hit)
+
+
 def _verify_tolerance(name: str, target: _F) -> _F:
     cv = cat.get_cv(name)
     return VERIFY_RTOL * np.maximum(np.abs(target), 0.1 * (cv.ub - cv.lb))
@@ -346,7 +376,7 @@ def cv_to_mf(
     b = X.shape[0]
     if base_b.size not in (1, b):
         raise ValueError(f"base has {base_b.size} tires, cvs has {b} rows")
-    base_cv = forward(_float_values(base_b), version, [n for n, _c, _d in _BLOCKS], base_b)
+    base_cv = _base_cvs(base_b)
     if base_b.size == 1:
         base_cv = {k: np.repeat(v, b) for k, v in base_cv.items()}
         base_b = base_b.take(np.zeros(b, dtype=int))

@@ -249,7 +249,8 @@ def test_vertical_relaxation_rolling_combined_match_evaluate(tires, key) -> None
     fy = _ev(b, F0, kap, cat.COMBINED_ALPHA).Fy[0]
     assert c["fy_kappa_loss_1"] == pytest.approx(1 - (fy[1] + fy[2]) / (2 * fy[0]), abs=1e-12)
     assert c["fy_kappa_loss_2"] == pytest.approx(1 - (fy[3] + fy[4]) / (2 * fy[0]), abs=1e-12)
-    assert c["fy_kappa_induced"] == pytest.approx(0.5 * (fy[3] - fy[4]), abs=1e-8)
+    fy0 = _ev(b, F0, kap, 0.0).Fy[0]  # the kappa-induced force is read at alpha = 0
+    assert c["fy_kappa_induced"] == pytest.approx(0.5 * (fy0[3] - fy0[4]), abs=1e-8)
     al = np.array([[0.0, *cat.COMBINED_ALPHAS]])
     fx = _ev(b, F0, cat.COMBINED_KAPPA, al).Fx[0]
     assert c["fx_alpha_loss_1"] == pytest.approx(1 - fx[1] / fx[0], abs=1e-12)

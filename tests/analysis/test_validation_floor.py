@@ -1,0 +1,79 @@
+"""The validation's floor: a real tire's own CVs, carried onto the generic base, against the
+real tire's simulated OMC (ADR 0009; ``benchmarks/validation_floor.py`` prints the table).
+
+The reference is the real MF 6.1 sample tire driven through the five validation maneuvers on
+the default car; errors use the validation's criteria, weights and the ranges of a 64-point
+Sobol' design of the quick CVs on the generic base (the quick case's normalisation).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from analysis.studies import sample
+from analysis.validation.case import (
+    QUICK_CVS,
+    VALIDATION_MANEUVERS,
+    neutral_base_text,
+    reference_criteria,
+)
+from ga.base import Objective
+from sim.evaluation import evaluate
+from sim.tire.cv_catalogue import cv_names, default_bounds
+from sim.tire.cv_translate import cv_to_mf, mf_to_cv
+from sim.tire.tir_io import parse_tir, read_tir
+from sim.vehicle.parameters import DEFAULT_VEHICLE
+
+REAL = (
+    Path(__file__).resolve().parents[2].parent
+    / "shared"
+    / "tires"
+    / ("MagicFormula61_Paramerters.tir")
+)
+SVYK_SHAPE = ("fy_kappa_induced_camber", "fy_kappa_induced_load", "kappa_induced_slip_ratio",
+              "kappa_induced_alpha_ratio")  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def floor_case():
+    real_file = read_tir(REAL)
+    real = real_file.to_batch()
+    base = parse_tir(neutral_base_text(real_file)).to_batch()
+    crit = reference_criteria(real, DEFAULT_VEHICLE, VALIDATION_MANEUVERS)
+    names = list(crit.names)
+    lb, ub = default_bounds(list(QUICK_CVS))
+    X = sample("metamodel", lb, ub, 64, 0)
+    Y = evaluate(X, base, DEFAULT_VEHICLE, list(VALIDATION_MANEUVERS), names,
+                 cv_names=list(QUICK_CVS)).omc  # fmt: skip
+    objective = Objective.create(crit.values, [crit.weights[n] for n in names], None, names)
+    return real, base, names, objective.with_ranges_from(Y)
+
+
+def _clone_error(floor_case, drop: tuple[str, ...] = ()) -> float:
+    real, base, names, objective = floor_case
+    every = [n for n in cv_names(real.version) if n not in drop]
+    cvs = mf_to_cv(real, every)
+    ok = np.isfinite(cvs[0])
+    used = [n for n, k in zip(every, ok, strict=True) if k]
+    res = cv_to_mf(cvs[:, ok], base, used)
+    assert res.feasible[0], res.reasons[0]
+    o = evaluate(res.params, None, DEFAULT_VEHICLE, list(VALIDATION_MANEUVERS), names).omc
+    return float(objective.error(o)[0])
+
+
+def test_real_cvs_on_the_generic_base_reach_the_floor(floor_case) -> None:
+    """With the κ-induced side force's five CVs the clone misses the real tire's OMC by less
+    than 8 % (Err, the optimizer's objective); without its four shape CVs by more than 12 %."""
+    with_shape = _clone_error(floor_case)
+    without = _clone_error(floor_case, drop=SVYK_SHAPE)
+    assert with_shape < 8.0, with_shape
+    assert without > 12.0, without
+
+
+def test_the_real_tire_itself_scores_zero(floor_case) -> None:
+    real, _base, names, objective = floor_case
+    o = evaluate(real, None, DEFAULT_VEHICLE, list(VALIDATION_MANEUVERS), names).omc
+    assert float(objective.error(o)[0]) == pytest.approx(0.0, abs=1e-9)
