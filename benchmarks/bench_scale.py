@@ -103,7 +103,13 @@ Findings:
   dispatch (a 1 s stall every 15 s) — it is now refreshed by a background thread; (3) the
   coordinator slept ``poll_s`` between passes — workers now announce stored batches on a Redis
   channel and the coordinator wakes at once (``CeleryExecutor.wait``).
-* The imbalance of the two 60-individual batches adds 2-8 % per generation on top.
+* The imbalance of the two 60-individual batches adds 2-8 % per generation on top. Finer
+  batches do not buy it back: with ``TIREOPT_BATCHES_PER_WORKER=2`` (four batches of 30 per
+  generation, handed to whichever process is free) two series of 4 rounds gave medians of
+  1.78x and 1.71x (x2: 73 and 70 evaluations/s) against 1.84x, 1.66x and 1.78x (75, 69, 76/s)
+  for the default in the series interleaved with them (2026-12-13, ``--generations 4
+  --repeat 4 --executors local``). Each batch's fixed cost (the translation's base CVs, the
+  pool round trip) eats what the balance saves, so the default stays 1.
 * The CV -> MF translation had a fixed cost per batch that made a batch of 120 cheaper than
   two of 60 (0.09 s for 1 tire, 0.26 s for 60, 0.36 s for 120): its root finders iterated
   to round-off through central-difference noise, ``solve_phi`` could wander off its root at

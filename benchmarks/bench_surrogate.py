@@ -5,7 +5,7 @@ What runs
 The quick validation case of :mod:`analysis.validation.case`: the MF 6.1 sample tire
 (``--tire``) simulated once through :data:`VALIDATION_MANEUVERS` gives the targets
 (:func:`reference_criteria`: 32 OMC, weights 1/n_g per maneuver); the design starts from its
-generic base (:func:`neutral_base_text`) and varies :data:`QUICK_CVS` (8 CVs, default bounds).
+generic base (:func:`neutral_base_text`) and varies :data:`REDUCED_CVS` (8 CVs, default bounds).
 
 1. **Meta-model**: :func:`analysis.metamodel.train` -- a Sobol' DoE of ``--n-doe`` designs
    simulated through the five maneuvers, one model per OMC (``--kind``, default GP), 5-fold
@@ -109,13 +109,13 @@ def _service_runs(args, real_text: str, workers: int) -> dict[str, Any]:
     report the same ``Err``."""
     import tempfile
 
-    from analysis.validation.case import QUICK_OPTIMIZER, validation_spec
+    from analysis.validation.case import REDUCED_OPTIMIZER, validation_spec
     from services.config import Settings
     from services.local_run import create_local_job, run_local_job
     from services.spec import JobSpec
 
     spec, crit = validation_spec(real_text, quick=True, seed=args.seed)
-    settings = {**QUICK_OPTIMIZER["settings"], "popsize": args.popsize,
+    settings = {**REDUCED_OPTIMIZER["settings"], "popsize": args.popsize,
                 "max_generations": args.generations}  # fmt: skip
     out: dict[str, Any] = {}
     with tempfile.TemporaryDirectory() as tmp:
@@ -190,8 +190,8 @@ def main(argv: list[str] | None = None) -> int:
         surrogate_optimize,
     )
     from analysis.validation.case import (
-        QUICK_CVS,
-        QUICK_OPTIMIZER,
+        REDUCED_CVS,
+        REDUCED_OPTIMIZER,
         VALIDATION_MANEUVERS,
         neutral_base_text,
         reference_criteria,
@@ -206,11 +206,11 @@ def main(argv: list[str] | None = None) -> int:
     crit = reference_criteria(real.to_batch(), DEFAULT_VEHICLE, VALIDATION_MANEUVERS)
     names = list(crit.names)
     maneuvers = list(VALIDATION_MANEUVERS)
-    print(f"quick validation case: {args.tire.name}, generic base, {len(QUICK_CVS)} CVs, "
+    print(f"quick validation case: {args.tire.name}, generic base, {len(REDUCED_CVS)} CVs, "
           f"{len(names)} OMC, {len(maneuvers)} maneuvers")  # fmt: skip
 
     t0 = time.perf_counter()
-    model = train(base, QUICK_CVS, names, maneuvers, n=args.n_doe, seed=args.seed,
+    model = train(base, REDUCED_CVS, names, maneuvers, n=args.n_doe, seed=args.seed,
                   kind=args.kind)  # fmt: skip
     train_s = time.perf_counter() - t0
     rejected = {o: model.verdicts[o].reasons for o in names if not model.verdicts[o].accepted}
@@ -224,9 +224,9 @@ def main(argv: list[str] | None = None) -> int:
     ranges = model.omc_ranges
     objective = Objective.create(crit.values, [crit.weights[n] for n in names], ranges, names)
     space = DesignSpace.from_bounds(model.cv_names, model.lb, model.ub)
-    settings = {**QUICK_OPTIMIZER["settings"], "popsize": args.popsize,
+    settings = {**REDUCED_OPTIMIZER["settings"], "popsize": args.popsize,
                 "max_generations": args.generations}  # fmt: skip
-    strategy = QUICK_OPTIMIZER["strategy"]
+    strategy = REDUCED_OPTIMIZER["strategy"]
 
     ev_plain = SimulatorEvaluator(base, model.cv_names, maneuvers)
     plain = plain_optimize(objective, space, ev_plain, strategy, settings, args.seed)

@@ -13,35 +13,42 @@ of MF parameters explains:
 
 Err and the per-maneuver errors use the validation's criteria and weights
 (:func:`analysis.validation.case.reference_criteria`, 1/n_g per maneuver) and ranges
-measured over a 64-point Sobol' design of the quick CVs on the generic base (the
-normalisation of the quick case's first generation).
+measured over a 64-point Sobol' design of the eight :data:`REDUCED_CVS` on the generic base (the
+normalisation of a population search's first generation).
 
 Results (MF 6.1 sample, default car, 2026-12-13; Err and per maneuver in %; ``+`` rows are
-the clone with those groups copied)::
+the clone with those groups copied). First diagnosis, with the catalogue of 56 CVs whose only
+κ-induced side-force CV was a value at α = 3°::
 
-    real                            Err   0.00
     clone (56 CVs)                  Err  20.20  ramp 3.95 sine 2.59 step 3.95 freq 2.50 brake 7.21
     clone + RVY                     Err   4.91  ramp 1.22 sine 1.03 step 0.56 freq 0.53 brake 1.57
-    + RVY + aligning (Q*Z, SSZ)     Err   4.31  ramp 0.79 sine 1.38 step 1.21 freq 0.16 brake 0.77
-    + RVY + combined lateral (R*Y)  Err   7.97  ramp 1.74 sine 0.85 step 0.64 freq 0.76 brake 3.97
-    + RVY + lateral pure (P*Y)      Err   4.54  ramp 1.10 sine 0.48 step 0.94 freq 0.61 brake 1.42
-    + RVY + longitudinal (P*X)      Err   4.95  ramp 0.86 sine 1.17 step 0.92 freq 0.35 brake 1.64
 
-S_Vyκ by characteristic values instead of the real RVY (the last three rows)::
+The κ-induced side force S_Vyκ (RVY1-6) was three quarters of the floor: the sample's RVY3 =
+121 (camber term) with RVY5 = -0.006 and RVY6 = -380 makes a camber-dependent side force that
+saturates at |κ| ≈ 0.5 %, the drive slip of constant-speed cornering.
 
-    clone + S_Vyk value, camber, saturation slip  Err 14.16
-    clone + S_Vyk ... + alpha decay (RVY4)        Err  8.48
-    clone + S_Vyk ... + load change (RVY2)        Err  4.91  (= the RVY copy)
+With the five S_Vyκ CVs of :mod:`sim.tire.cv_kappa_induced` (value at α = 0, camber secant,
+load change, slip shape, slip-angle decay; 60 CVs)::
 
-The κ-induced side force S_Vyκ (RVY1-6) is three quarters of the floor. The sample's RVY3 = 121
-(camber term) with RVY5 = -0.006 and RVY6 = -380 makes a camber-dependent side force that
-saturates at |κ| ≈ 0.5 %, the drive slip of constant-speed cornering. The catalogue's only CV
-there, ``fy_kappa_induced``, is a value at κ = ±0.15 and γ = 0 on the base's own shape. The
-CVs this points to: the κ-induced force at drive slip, its camber sensitivity, its
-saturation slip, its decay with slip angle and its load change (RVY1, RVY3, RVY6, RVY4,
-RVY2); the first three alone leave 14 %. No other single group explains more than about half a
-percent of what is left; copying the combined-slip lateral group (R*Y) with RVY makes it worse
-(the clone's other combined-slip parameters were fitted to the base's R*Y).
+                                      Err   ramp  sine  step  freq brake
+    real                              0.00   (the bookkeeping's check)
+    clone (60 CVs)                    5.78   0.81  1.39  1.34  0.53  1.71
+    clone, before the S_Vyk CVs (56) 18.84   3.70  2.50  3.63  2.50  6.52
+    clone + RVY                       5.25   1.22  1.03  0.56  0.53  1.92
+    + RVY + aligning (Q*Z, SSZ)       4.43   0.79  1.38  1.20  0.16  0.90
+    + RVY + combined lateral (R*Y)    8.96   1.74  0.85  0.65  0.76  4.96
+    + RVY + lateral pure (P*Y)        4.83   1.10  0.48  0.94  0.61  1.70
+    + RVY + longitudinal (P*X)        5.28   0.86  1.17  0.92  0.35  1.97
+    clone on a base with RVY5 = 1     5.19
+    ... RVY5 = 0.5                    5.19
+    ... RVY5 = -0.006 (the real's)    5.21
+
+The clone now reaches what copying RVY1-6 reaches (5.8 against 5.3 %). A first version with
+the force CVs at α = 3° made it worse (31 %, braking 19 %): the odd part of F_y at 3° holds
+G_yκ's asymmetry (RHY1) besides S_Vyκ; the generic base has none, so its S_Vyκ carried it,
+amplified by the slip-angle decay, into straight braking. RVY5, the slip shape beyond the two
+slips the CVs fix, stays the base's: it moves the floor by 0.6 % at most. What is left (about
+5 %) is spread over the groups: no other single group explains more than about 1 %.
 
 Run: ``.venv/bin/python benchmarks/validation_floor.py [--tire FILE.tir] [--n 64]``.
 """
@@ -80,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from analysis.studies import sample
     from analysis.validation.case import (
-        QUICK_CVS,
+        REDUCED_CVS,
         VALIDATION_MANEUVERS,
         neutral_base_text,
         reference_criteria,
@@ -100,9 +107,9 @@ def main(argv: list[str] | None = None) -> int:
     base = parse_tir(neutral_base_text(real_file)).to_batch()
     crit = reference_criteria(real, DEFAULT_VEHICLE, VALIDATION_MANEUVERS)
     names = list(crit.names)
-    lb, ub = default_bounds(list(QUICK_CVS))
+    lb, ub = default_bounds(list(REDUCED_CVS))
     X = sample("metamodel", lb, ub, args.n, 0)
-    Y = evaluate(X, base, DEFAULT_VEHICLE, maneuvers, names, cv_names=list(QUICK_CVS)).omc
+    Y = evaluate(X, base, DEFAULT_VEHICLE, maneuvers, names, cv_names=list(REDUCED_CVS)).omc
     objective = Objective.create(crit.values, [crit.weights[n] for n in names], None, names)
     objective = objective.with_ranges_from(Y)
     group_of = [get_omc(n).maneuver for n in names]

@@ -206,6 +206,8 @@ class Optimizer(ABC):
     """ask/tell optimizer over a :class:`DesignSpace`, minimising :class:`Objective` error."""
 
     strategy: str = ""
+    #: The strategy works on the told OMC against the objective's targets (``lsq``).
+    needs_objective: bool = False
 
     @abstractmethod
     def ask(self) -> np.ndarray:

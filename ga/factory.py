@@ -6,7 +6,7 @@ import json
 
 from ga.base import DesignSpace, Objective, Optimizer, SettingsError
 
-STRATEGIES = ("ga", "cmaes", "de")
+STRATEGIES = ("ga", "cmaes", "de", "lsq")
 
 
 def _class(strategy: str) -> type:
@@ -19,6 +19,10 @@ def _class(strategy: str) -> type:
         from ga.cmaes import CMAESOptimizer
 
         return CMAESOptimizer
+    if strategy == "lsq":
+        from ga.least_squares import LeastSquaresOptimizer
+
+        return LeastSquaresOptimizer
     from ga.differential_evolution import DEOptimizer
 
     return DEOptimizer
@@ -31,7 +35,8 @@ def make_optimizer(
     settings: dict | None = None,
     seed: int = 0,
 ) -> Optimizer:
-    """An optimizer of ``strategy`` ("ga", "cmaes" or "de"); the caller need not care which."""
+    """An optimizer of ``strategy`` ("ga", "cmaes", "de" or "lsq"); the caller need not care
+    which. ``lsq`` works on the OMC residuals and needs ``objective`` by the first tell."""
     if strategy not in STRATEGIES:
         raise SettingsError(f"strategy: unknown '{strategy}'; known: {', '.join(STRATEGIES)}")
     return _class(strategy)(space, objective, settings, seed)
@@ -44,3 +49,8 @@ def optimizer_from_json(text: str | dict) -> Optimizer:
     if strategy not in STRATEGIES:
         raise SettingsError(f"strategy: unknown '{strategy}'; known: {', '.join(STRATEGIES)}")
     return _class(strategy).from_state(state)
+
+
+def needs_objective(strategy: str) -> bool:
+    """True if ``strategy`` reads the objective's targets itself (not only told errors)."""
+    return bool(getattr(_class(strategy), "needs_objective", False))

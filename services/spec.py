@@ -164,12 +164,20 @@ class SurrogateSpec(_Strict):
 
 
 class OptimizerSpec(_Strict):
-    """``strategy`` (ga | cmaes | de) and its settings (GA names as in ``ga.settings``);
-    ``surrogate`` switches on the meta-model-assisted loop (:class:`SurrogateSpec`)."""
+    """``strategy`` (ga | cmaes | de | lsq) and its settings (GA names as in ``ga.settings``);
+    ``surrogate`` switches on the meta-model-assisted loop (:class:`SurrogateSpec`), which
+    ranks populations and so needs a population strategy (not ``lsq``)."""
 
-    strategy: Literal["ga", "cmaes", "de"] = "ga"
+    strategy: Literal["ga", "cmaes", "de", "lsq"] = "ga"
     settings: dict[str, Any] = Field(default_factory=dict)
     surrogate: SurrogateSpec | None = None
+
+    @model_validator(mode="after")
+    def _surrogate_needs_a_population(self) -> OptimizerSpec:
+        if self.surrogate is not None and self.strategy == "lsq":
+            raise ValueError("surrogate: the meta-model ranks populations; strategy 'lsq' "
+                             "asks finite-difference batches (use ga, cmaes or de)")  # fmt: skip
+        return self
 
 
 #: Job kinds: an optimization, or an analysis of the design space (a *study*).
@@ -365,6 +373,9 @@ class JobSpec(_Strict):
 
         gens = number("max_generations") or 100
         pop = number("pop0") or number("popsize") or 120
+        if self.optimizer.strategy == "lsq":  # the largest batch: Sobol', Jacobian or steps
+            pop = max(number("init_samples") or 24, len(self.design_variables),
+                      number("candidates") or 4)  # fmt: skip
         cost = pop * gens * len(self.maneuvers)
         cap = get_settings().max_job_cost
         if cost > cap:

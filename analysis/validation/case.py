@@ -3,7 +3,8 @@
 A real (measured) tire is simulated on the vehicle through the five-maneuver set
 :data:`VALIDATION_MANEUVERS`; its objective maneuver criteria (OMC) become the targets of an
 optimization that starts from a *generic* base tire and varies the characteristic values
-(CVs) :data:`FULL_CVS` (or :data:`QUICK_CVS`) within the catalogue's default bounds. Nothing
+(CVs) :data:`FULL_CVS` within the catalogue's default bounds (``--quick``: the same CVs by
+least squares, :data:`QUICK_OPTIMIZER`). Nothing
 of the real tire reaches the optimizer but those target values.
 
 Generic base tire (default)
@@ -46,27 +47,42 @@ VALIDATION_MANEUVERS: tuple[str, ...] = (
 )  # fmt: skip
 
 #: Design CVs of the full validation: lateral (stiffness, friction, peak slip, limit force,
-#: their load dependence, camber), longitudinal (braking), offsets, relaxation.
+#: their load dependence, camber), longitudinal (braking), offsets, relaxation, and the
+#: κ-induced side force (value, camber, load, slip shape, slip-angle decay: ADR 0009).
 FULL_CVS: tuple[str, ...] = (
     "ky_nom", "mu_y_nom", "alpha_peak_norm", "fy_limit_ratio_nom", "ky_load_ratio",
     "mu_y_load_ratio", "alpha_peak_load_ratio", "kx_nom", "mu_x_nom", "kappa_peak_norm",
     "mu_x_load_ratio", "sigma_y_nom", "sigma_y_load_ratio", "camber_stiffness_nom",
-    "ky_camber_change", "fy_offset_nom", "fy_kappa_induced",
+    "ky_camber_change", "fy_offset_nom", "fy_kappa_induced", "fy_kappa_induced_camber",
+    "fy_kappa_induced_load", "kappa_induced_slip_ratio", "kappa_induced_alpha_ratio",
 )  # fmt: skip
 
-#: Design CVs of ``--quick``: the ones that move the five maneuvers' criteria most.
-QUICK_CVS: tuple[str, ...] = (
+#: Design CVs of ``--quick``: the full set. Fewer leave a floor (the eight of
+#: :data:`REDUCED_CVS` with the four S_Vyκ shape CVs: 3.8 %; sixteen: 3.6 %, ADR 0014).
+QUICK_CVS: tuple[str, ...] = FULL_CVS
+
+#: The eight CVs that move the five maneuvers' criteria most: the meta-model-assisted quick
+#: case (a population search; ADR 0013) and the normalisation of the floor's diagnosis.
+REDUCED_CVS: tuple[str, ...] = (
     "ky_nom", "mu_y_nom", "alpha_peak_norm", "ky_load_ratio", "mu_x_nom", "sigma_y_nom",
     "camber_stiffness_nom", "fy_kappa_induced",
 )  # fmt: skip
 
-#: Optimizer of the full validation and of ``--quick`` (see ADR 0009 for the choice).
+#: Optimizer of the full validation: the population search (see ADR 0009 for the choice).
 FULL_OPTIMIZER: dict = {
     "strategy": "cmaes",
     "settings": {"popsize": 24, "max_generations": 1000, "derivative_tol": 0.0,
                  "target_error": 1.0, "max_wall_s": 540.0},
 }  # fmt: skip
+#: Optimizer of ``--quick``: least squares on the OMC residuals from 24 Sobol' designs
+#: (ADR 0014), the same CVs in about a tenth of the simulations.
 QUICK_OPTIMIZER: dict = {
+    "strategy": "lsq",
+    "settings": {"init_samples": 24, "max_generations": 120, "target_error": 1.0},
+}  # fmt: skip
+#: Optimizer of ``--quick --surrogate`` (over :data:`REDUCED_CVS`): the meta-model ranks
+#: populations, so a population strategy.
+REDUCED_OPTIMIZER: dict = {
     "strategy": "cmaes",
     "settings": {"popsize": 24, "max_generations": 20, "derivative_tol": 0.0,
                  "target_error": 1.0},
@@ -160,8 +176,14 @@ def validation_spec(
         maneuver_settings(m)  # the defaults must exist
     crit = reference_criteria(real_tir.to_batch(), car, VALIDATION_MANEUVERS)
     base = neutral_base_text(real_tir) if base_text is None else base_text
-    chosen = cvs if cvs is not None else (QUICK_CVS if quick else FULL_CVS)
-    opt = optimizer if optimizer is not None else (QUICK_OPTIMIZER if quick else FULL_OPTIMIZER)
+    if quick and surrogate is not None:  # the meta-model ranks populations (ADR 0013)
+        default_cvs, default_opt = REDUCED_CVS, REDUCED_OPTIMIZER
+    elif quick:
+        default_cvs, default_opt = QUICK_CVS, QUICK_OPTIMIZER
+    else:
+        default_cvs, default_opt = FULL_CVS, FULL_OPTIMIZER
+    chosen = cvs if cvs is not None else default_cvs
+    opt = optimizer if optimizer is not None else default_opt
     spec = {
         "name": name or ("validation (quick)" if quick else "validation"),
         "base_tire": {"tir": base},

@@ -72,12 +72,14 @@ def list_maneuvers_route(user: CurrentUser):
 def _optimizers() -> list[tuple[str, str, type]]:
     from ga.cmaes import CMAESSettings
     from ga.differential_evolution import DESettings
+    from ga.least_squares import LSQSettings
     from ga.settings import GASettings
 
     return [
         ("ga", "Genetic algorithm (the method's: 16-bit coding, 4-point crossover)", GASettings),
         ("cmaes", "CMA-ES (Hansen)", CMAESSettings),
         ("de", "Differential evolution", DESettings),
+        ("lsq", "Levenberg-Marquardt least squares on the OMC residuals", LSQSettings),
     ]
 
 

@@ -34,7 +34,7 @@ from sqlalchemy import func, insert, or_, select, update
 from sqlalchemy.orm import Session
 
 from ga.base import SettingsError
-from ga.factory import make_optimizer, optimizer_from_json
+from ga.factory import make_optimizer, needs_objective, optimizer_from_json
 from services.config import Settings
 from services.coordinator import surrogate as sg
 from services.db.engine import Database
@@ -253,8 +253,10 @@ class Coordinator:
             phase = None
         else:
             try:
+                strategy = spec.optimizer.strategy
                 opt = make_optimizer(
-                    spec.optimizer.strategy, spec.design_space(), None,
+                    strategy, spec.design_space(),
+                    objective_of(objective) if needs_objective(strategy) else None,
                     spec.optimizer.settings, spec.seed,
                 )  # fmt: skip
             except SettingsError as exc:

@@ -3,7 +3,7 @@ real tire's simulated OMC (ADR 0009; ``benchmarks/validation_floor.py`` prints t
 
 The reference is the real MF 6.1 sample tire driven through the five validation maneuvers on
 the default car; errors use the validation's criteria, weights and the ranges of a 64-point
-Sobol' design of the quick CVs on the generic base (the quick case's normalisation).
+Sobol' design of the eight ``REDUCED_CVS`` on the generic base.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import pytest
 
 from analysis.studies import sample
 from analysis.validation.case import (
-    QUICK_CVS,
+    REDUCED_CVS,
     VALIDATION_MANEUVERS,
     neutral_base_text,
     reference_criteria,
@@ -44,10 +44,10 @@ def floor_case():
     base = parse_tir(neutral_base_text(real_file)).to_batch()
     crit = reference_criteria(real, DEFAULT_VEHICLE, VALIDATION_MANEUVERS)
     names = list(crit.names)
-    lb, ub = default_bounds(list(QUICK_CVS))
+    lb, ub = default_bounds(list(REDUCED_CVS))
     X = sample("metamodel", lb, ub, 64, 0)
     Y = evaluate(X, base, DEFAULT_VEHICLE, list(VALIDATION_MANEUVERS), names,
-                 cv_names=list(QUICK_CVS)).omc  # fmt: skip
+                 cv_names=list(REDUCED_CVS)).omc  # fmt: skip
     objective = Objective.create(crit.values, [crit.weights[n] for n in names], None, names)
     return real, base, names, objective.with_ranges_from(Y)
 

@@ -16,7 +16,12 @@ from pathlib import Path
 import pytest
 
 from analysis.report.html import REPORT_SECTIONS
-from analysis.validation.case import QUICK_CVS, VALIDATION_MANEUVERS
+from analysis.validation.case import (
+    QUICK_CVS,
+    REDUCED_CVS,
+    REDUCED_OPTIMIZER,
+    VALIDATION_MANEUVERS,
+)
 from analysis.validation.compare import NRMS_TOLERANCE
 from sim.omc import get_omc
 from tests.paths import MF61_TIR
@@ -91,45 +96,59 @@ def test_quick_validation_targets_are_the_real_tires_criteria(quick):
         assert math.isclose(t["target"], v, rel_tol=1e-9, abs_tol=1e-12), t["omc"]
 
 
-def test_quick_validation_improves_on_the_generic_base(quick):
-    """The optimization moves the generic base tire most of the way: the best Err is less than
-    a fifth of the base tire's own Err with the job's ranges and weights."""
+def _base_error(r: dict) -> float:
+    """The generic base tire's own Err with the job's targets, ranges and weights."""
     import sim
     from analysis.validation.case import neutral_base_text
     from sim.tire.tir_io import parse_tir, read_tir
 
-    r = quick["result"]
     base = parse_tir(neutral_base_text(read_tir(MF61_TIR))).to_batch()
     names = [t["omc"] for t in r["omc_table"]]
     ev = sim.evaluate(base, maneuvers=list(VALIDATION_MANEUVERS), omc=names)
-    base_err = sum(abs(v - t["target"]) / t["range"] * t["weight"] * 100
-                   for t, v in zip(r["omc_table"], ev.omc[0], strict=True))  # fmt: skip
+    return sum(abs(v - t["target"]) / t["range"] * t["weight"] * 100
+               for t, v in zip(r["omc_table"], ev.omc[0], strict=True))  # fmt: skip
+
+
+def test_quick_validation_improves_on_the_generic_base(quick):
+    """The optimization moves the generic base tire most of the way: the best Err is less than
+    a fifth of the base tire's own Err with the job's ranges and weights."""
+    r = quick["result"]
+    base_err = _base_error(r)
     assert r["best_error"] < 0.2 * base_err, (r["best_error"], base_err)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 7 open: the quick case ends well above 1 % per "
-                   "maneuver (structural floor); see docs/adr/0009-validation.md")  # fmt: skip
 def test_quick_validation_reaches_one_percent_within_three_minutes(quick):
-    """The issue's must-show: every maneuver's error < 1 % within 3 minutes."""
+    """The issue's must-show: every maneuver's error < 1 % within 3 minutes, the non-target
+    signals within the NRMS tolerance, and the verdict says so; by least squares, with a
+    tenth of the full case's simulations."""
+    r = quick["result"]
     assert quick["wall"] < 180.0
-    assert all(v < 1.0 for v in quick["result"]["maneuver_errors"].values())
+    assert all(v < 1.0 for v in r["maneuver_errors"].values()), r["maneuver_errors"]
+    assert r["best_error"] < 1.0 and r["stop_reason"] == "fitness"
+    assert all(v <= NRMS_TOLERANCE for v in r["signal_nrms"].values()), r["signal_nrms"]
+    assert r["validation"]["passed"] is True
+    assert r["evaluations"] < 1500, r["evaluations"]
 
 
-def test_surrogate_quick_validation_simulates_less(quick, quick_surrogate):
-    """``--surrogate``: the same budget of generations with fewer full simulations than the
-    plain quick run (the DoE included); the best design is a simulated one, and the result
+def test_surrogate_quick_validation_simulates_less(quick_surrogate):
+    """``--surrogate`` (a population search over the eight reduced CVs, ADR 0013): its
+    generations with fewer full simulations than the same search unassisted (the DoE
+    included); the best design is a simulated one, and the result
     carries its actual error beside the meta-model's claim; it too moves the generic base
     most of the way."""
-    r, plain = quick_surrogate["result"], quick["result"]
+    r = quick_surrogate["result"]
     sur = r["surrogate"]
+    plain = REDUCED_OPTIMIZER["settings"]  # the population search it assists (8 CVs)
+    assert set(r["cvs"]) == set(REDUCED_CVS)
     assert r["status"] == "COMPLETED" and sur["settings"]["doe_size"] == 48
     assert sur["surrogate_omc"], "the gate accepted nothing"
-    assert sur["real_evaluations"] < plain["evaluations"], (sur, plain["evaluations"])
-    assert r["generations"] == plain["generations"] + 1  # the DoE
+    budget = plain["popsize"] * plain["max_generations"]  # what it would simulate unassisted
+    assert sur["real_evaluations"] < budget, (sur, budget)
+    assert r["generations"] == plain["max_generations"] + 1  # the DoE
     assert r["best_error"] == sur["actual_error"]
     assert math.isfinite(sur["metamodel_error"])
     assert math.isclose(sum(r["maneuver_errors"].values()), r["best_error"], rel_tol=1e-9)
-    assert r["best_error"] < 2.0 * plain["best_error"], (r["best_error"], plain["best_error"])
+    assert r["best_error"] < 0.2 * _base_error(r), r["best_error"]
 
 
 @pytest.mark.xfail(strict=True, reason="issue 8/7 open: the quick case's floor is structural, "

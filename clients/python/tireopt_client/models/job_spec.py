@@ -37,9 +37,10 @@ class JobSpec:
             kind (JobSpecKind | Unset):  Default: JobSpecKind.OPTIMIZE.
             maneuvers (list[ManeuverRef] | Unset):
             name (None | str | Unset):
-            optimizer (OptimizerSpec | Unset): ``strategy`` (ga | cmaes | de) and its settings (GA names as in
+            optimizer (OptimizerSpec | Unset): ``strategy`` (ga | cmaes | de | lsq) and its settings (GA names as in
                 ``ga.settings``);
-                ``surrogate`` switches on the meta-model-assisted loop (:class:`SurrogateSpec`).
+                ``surrogate`` switches on the meta-model-assisted loop (:class:`SurrogateSpec`), which
+                ranks populations and so needs a population strategy (not ``lsq``).
             seed (int | Unset):  Default: 0.
             study (None | StudySpec | Unset):
             targets (list[Target] | None | Unset):

@@ -18,8 +18,9 @@ T = TypeVar("T", bound="OptimizerSpec")
 
 @_attrs_define
 class OptimizerSpec:
-    """``strategy`` (ga | cmaes | de) and its settings (GA names as in ``ga.settings``);
-    ``surrogate`` switches on the meta-model-assisted loop (:class:`SurrogateSpec`).
+    """``strategy`` (ga | cmaes | de | lsq) and its settings (GA names as in ``ga.settings``);
+    ``surrogate`` switches on the meta-model-assisted loop (:class:`SurrogateSpec`), which
+    ranks populations and so needs a population strategy (not ``lsq``).
 
         Attributes:
             settings (OptimizerSpecSettings | Unset):

@@ -5,6 +5,7 @@ class OptimizerSpecStrategy(StrEnum):
     CMAES = "cmaes"
     DE = "de"
     GA = "ga"
+    LSQ = "lsq"
 
     def __str__(self) -> str:
         return str(self.value)

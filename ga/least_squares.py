@@ -1,0 +1,283 @@
+"""Bounded Levenberg–Marquardt least squares on the OMC residuals, behind the
+:class:`~ga.base.Optimizer` interface (strategy ``"lsq"``).
+
+The method's error is ``Err = Σ_i |r_i|`` with the weighted, range-normalised residuals
+``r_i = (OMC_i − target_i)/range_i · w_i · 100`` [%]. Where the targets can be reached, a
+Gauss–Newton model of ``r`` converges far faster than a population search (ADR 0014: the
+21-CV validation case from Err 21 % to below 1 % in about 550 simulations, where CMA-ES needs
+about 6,600). Every generation is one batch of simulations:
+
+1. **generation 0**: a scrambled Sobol' sample of ``init_samples`` designs in the box (its
+   OMC also set the objective's ranges when none are given); the best becomes the centre;
+2. **Jacobian**: forward differences ``J_j = (r(u_c + h_j e_j) − r(u_c)) / h_j`` in the
+   normalised coordinates ``u ∈ [0, 1]^d`` (``x = lb + u (ub − lb)``), ``h_j = ±fd_step``
+   (backwards at the upper bound): ``d`` designs;
+3. **step**: Levenberg–Marquardt steps ``(JᵀWJ + λ_m D) δ_m = −JᵀW r_c`` with Marquardt's
+   scaling ``D = diag(JᵀWJ)`` (Marquardt 1963, SIAM J. Appl. Math. 11, 431) for
+   ``candidates`` damping values ``λ_m = λ · 10^m`` at once, each projected onto the box.
+   ``norm = "l1"`` (default) reweights by ``W = diag(1/|r_c|)`` (iteratively reweighted
+   least squares for Σ|r|, floored at 1 % of the mean |r|); ``"l2"`` has ``W = I``. Variables
+   on a bound that the gradient pushes outwards are held there (a projected active-set step,
+   Kelley 1999, *Iterative Methods for Optimization*, §5.5). The candidate with the smallest
+   merit (Σ|r| or Σ r²) replaces the centre if it is below the centre's, and the next
+   generation is a new Jacobian (``λ ← λ_m / 3``); otherwise the same Jacobian is tried with
+   ten times the largest damping. ``λ`` above ``1e12`` without a better point ends the run
+   (``"lsq:stalled"``: a local minimum, or the floor of the design set).
+
+A missing (non-finite) OMC gets the residual :data:`MISSING_RESIDUAL`. The stop criteria are
+the shared ones (:mod:`ga.stopping`); the derivative criterion is off by default
+(``derivative_tol = 0``: a Jacobian generation does not lower the best error). The state is
+plain data (the method is deterministic given the told values), so
+:meth:`LeastSquaresOptimizer.from_state` restores it exactly.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from typing import Literal, Self
+
+import numpy as np
+from pydantic import Field
+from scipy.stats import qmc
+
+from ga.base import (
+    DesignSpace,
+    GenerationRecord,
+    Objective,
+    OptimizationResult,
+    Optimizer,
+    SettingsError,
+)
+from ga.stopping import StopSettings, json_floats, stop_reason, unjson_floats
+
+#: Residual [%] of a missing (non-finite) criterion.
+MISSING_RESIDUAL = 1e3
+#: Floor of |r| in the l1 reweighting, relative to the centre's mean |r|.
+IRLS_FLOOR = 1e-2
+#: Damping beyond which the run is stalled.
+LAMBDA_MAX = 1e12
+
+Phase = Literal["init", "jacobian", "step"]
+
+
+class LSQSettings(StopSettings):
+    """Validated settings of the least-squares strategy; unknown names are an error."""
+
+    derivative_tol: float = Field(0.0, ge=0, description="Derivative criterion (off: 0) [%]")
+    init_samples: int = Field(24, ge=1, le=10_000, description="Sobol' designs of generation 0")
+    fd_step: float = Field(1e-2, gt=0, le=0.25, description="Finite-difference step in u")
+    lambda0: float = Field(1e-2, gt=0, description="Initial Marquardt damping λ")
+    candidates: int = Field(4, ge=1, le=16, description="Damping values tried per step")
+    norm: Literal["l1", "l2"] = Field(
+        "l1", description="l1: minimise Σ|r| (the method's Err) by reweighting; l2: Σ r²"
+    )
+
+
+class LeastSquaresOptimizer(Optimizer):
+    """Batched Levenberg–Marquardt over a :class:`DesignSpace` (module docstring).
+
+    Parameters
+    ----------
+    space:
+        Design variables and bounds.
+    objective:
+        Targets and weights (ranges measured on generation 0 if they are ``None``). Needed
+        by the first :meth:`tell`, which needs the OMC too: the method works on residuals.
+    settings:
+        :class:`LSQSettings` or a mapping of its fields.
+    seed:
+        Integer >= 0; seeds the scrambling of generation 0's Sobol' sample.
+    """
+
+    strategy = "lsq"
+    needs_objective = True
+
+    def __init__(
+        self,
+        space: DesignSpace,
+        objective: Objective | None = None,
+        settings: LSQSettings | dict | None = None,
+        seed: int = 0,
+    ) -> None:
+        if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+            raise SettingsError(f"seed: must be an integer >= 0 (got {seed!r})")
+        self.space = space
+        self.objective = objective
+        self.settings = settings if isinstance(settings, LSQSettings) else LSQSettings.validated(
+            settings)  # fmt: skip
+        self.seed = int(seed)
+        self.generation = 0
+        self.evaluations = 0
+        self.history: list[GenerationRecord] = []
+        self.stop_reason: str | None = None
+        self.best_x: np.ndarray | None = None
+        self.best_error = math.inf
+        self.best_omc: np.ndarray | None = None
+        self.phase: Phase = "init"
+        self.lam = float(self.settings.lambda0)
+        self.u_c: np.ndarray | None = None  #: centre (normalised)
+        self.r_c: np.ndarray | None = None  #: its residuals
+        self.jac: np.ndarray | None = None  #: (k, d) at the centre
+        self._pending: np.ndarray | None = None  #: asked designs in u, not yet told
+        self._steps: np.ndarray | None = None  #: the finite-difference steps or the λ_m
+        self._elapsed = 0.0
+        self._t0 = time.perf_counter()
+
+    # ------------------------------------------------------------------ helpers
+    @property
+    def done(self) -> bool:
+        return self.stop_reason is not None
+
+    def _to_x(self, u: np.ndarray) -> np.ndarray:
+        return np.clip(self.space.lb + u * (self.space.ub - self.space.lb),
+                       self.space.lb, self.space.ub)  # fmt: skip
+
+    def residuals(self, omc: np.ndarray) -> np.ndarray:
+        """``r = (OMC − target)/range · w · 100`` [%], rows of ``omc`` (n, k); needs ranges."""
+        o = self.objective
+        r = (np.atleast_2d(omc) - o.targets) / o.ranges * o.weights * 100.0
+        return np.where(np.isfinite(r), r, MISSING_RESIDUAL)
+
+    def _weights(self, r: np.ndarray) -> np.ndarray:
+        if self.settings.norm == "l2":
+            return np.ones_like(r)
+        a = np.abs(r)
+        return 1.0 / np.maximum(a, IRLS_FLOOR * max(float(np.mean(a)), 1e-12))
+
+    def _merit(self, r: np.ndarray) -> np.ndarray:
+        """What a step must lower: Σ|r| (= Err where every criterion is present) or Σ r²."""
+        return np.sum(np.abs(r), axis=-1) if self.settings.norm == "l1" else np.sum(r**2, axis=-1)
+
+    def _design_batch(self) -> tuple[np.ndarray, np.ndarray | None]:
+        d = self.space.dim
+        if self.phase == "init":
+            with warnings.catch_warnings():  # balance of 2^m points: irrelevant for a start
+                warnings.simplefilter("ignore", UserWarning)
+                u = qmc.Sobol(d, scramble=True, seed=self.seed).random(self.settings.init_samples)
+            return u, None
+        if self.phase == "jacobian":
+            h = np.where(self.u_c + self.settings.fd_step <= 1.0, self.settings.fd_step,
+                         -self.settings.fd_step)  # fmt: skip
+            return self.u_c[None, :] + np.diag(h), h
+        lams = self.lam * 10.0 ** np.arange(self.settings.candidates)
+        # IRLS weights (l1: Σ|r| = Σ w r² with w = 1/|r| at the centre, floored), else 1
+        w = self._weights(self.r_c)
+        J = self.jac * np.sqrt(w)[:, None]
+        rw = self.r_c * np.sqrt(w)
+        g = J.T @ rw  # gradient of the weighted Σ w r²/2 in u
+        # active set: a variable on its bound that descent would push outwards stays there
+        free = ~(((self.u_c >= 1.0) & (g < 0)) | ((self.u_c <= 0.0) & (g > 0)))
+        Jf = J[:, free]
+        A = Jf.T @ Jf
+        dA = np.diag(A)
+        D = np.diag(np.maximum(dA, 1e-12 * max(float(np.max(dA, initial=0.0)), 1e-300)))
+        steps = np.zeros((lams.size, d))
+        for m, lm in enumerate(lams):
+            steps[m, free] = np.linalg.solve(A + lm * D, -g[free])
+        return np.clip(self.u_c[None, :] + steps, 0.0, 1.0), lams
+
+    # ------------------------------------------------------------------ ask / tell
+    def ask(self) -> np.ndarray:
+        """The next generation's designs inside [lb, ub]; repeated asks give the same."""
+        if self.done:
+            raise RuntimeError(f"ask: the run has stopped ({self.stop_reason})")
+        if self._pending is None:
+            self._pending, self._steps = self._design_batch()
+        return self._to_x(self._pending)
+
+    def tell(self, fitness: np.ndarray | None = None, omc: np.ndarray | None = None) -> None:
+        """Results of the last :meth:`ask`: the OMC (n, k) are required, errors optional."""
+        if self._pending is None:
+            raise RuntimeError("tell: nothing was asked")
+        if omc is None or self.objective is None:
+            raise ValueError("tell: the lsq strategy needs the objective and the OMC (it works "
+                             "on the residuals)")  # fmt: skip
+        n = self._pending.shape[0]
+        err, self.objective, told = self._told_results(self.objective, fitness, omc, n)
+        if self.objective.ranges is None:  # told errors of the caller: measure them here too
+            self.objective = self.objective.with_ranges_from(told)
+        x = self._to_x(self._pending)
+        i = int(np.argmin(err))
+        if err[i] < self.best_error:
+            self.best_x, self.best_error = x[i].copy(), float(err[i])
+            self.best_omc = told[i].copy()
+        r = self.residuals(told)
+        ss = self._merit(r)
+        if self.phase == "init":
+            j = int(np.argmin(ss))
+            self.u_c, self.r_c, self.phase = self._pending[j].copy(), r[j].copy(), "jacobian"
+        elif self.phase == "jacobian":
+            self.jac = (r - self.r_c[None, :]).T / self._steps[None, :]
+            self.phase = "step"
+        else:
+            j = int(np.argmin(ss))
+            if ss[j] < self._merit(self.r_c):
+                self.u_c, self.r_c = self._pending[j].copy(), r[j].copy()
+                self.lam, self.phase = float(self._steps[j]) / 3.0, "jacobian"
+            else:
+                self.lam = float(self._steps[-1]) * 10.0
+        self._pending = self._steps = None
+        self.evaluations += n
+        self.history.append(GenerationRecord(
+            self.generation, self.evaluations, self.best_error, float(np.median(err)), n, None
+        ))  # fmt: skip
+        self.generation += 1
+        self.stop_reason = stop_reason(
+            self.history, self.generation, self.settings, self.elapsed()
+        ) or ("lsq:stalled" if self.lam > LAMBDA_MAX else None)
+
+    # ------------------------------------------------------------------ results
+    def result(self) -> OptimizationResult:
+        return self._best_result(self.best_x, self.best_error, self.best_omc)
+
+    # ------------------------------------------------------------------ state
+    def state(self) -> dict:
+        def arr(a: np.ndarray | None) -> list | None:
+            return json_floats(a)
+
+        return {
+            "version": 1,
+            "space": self.space.to_dict(),
+            "objective": None if self.objective is None else self.objective.to_dict(),
+            "settings": self.settings.model_dump(),
+            "seed": self.seed,
+            "phase": self.phase,
+            "lambda": self.lam,
+            "u_c": arr(self.u_c),
+            "r_c": arr(self.r_c),
+            "jac": arr(self.jac),
+            "pending": arr(self._pending),
+            "steps": arr(self._steps),
+            "generation": self.generation,
+            "evaluations": self.evaluations,
+            "best_x": arr(self.best_x),
+            "best_error": None if self.best_x is None else self.best_error,
+            "best_omc": arr(self.best_omc),
+            "history": [vars(h) for h in self.history],
+            "stop_reason": self.stop_reason,
+            "elapsed_s": self.elapsed(),
+        }
+
+    @classmethod
+    def from_state(cls, state: dict) -> Self:
+        """Restore from :meth:`state` exactly (continues bit-identically)."""
+        if state.get("strategy", cls.strategy) != cls.strategy:
+            raise ValueError(f"from_state: a '{state['strategy']}' state, not '{cls.strategy}'")
+        obj = state["objective"]
+        opt = cls(DesignSpace.from_dict(state["space"]),
+                  None if obj is None else Objective.from_dict(obj),
+                  LSQSettings.validated(state["settings"]), state["seed"])  # fmt: skip
+        opt.phase, opt.lam = state["phase"], float(state["lambda"])
+        opt.u_c, opt.r_c, opt.jac = (unjson_floats(state[k]) for k in ("u_c", "r_c", "jac"))
+        opt._pending, opt._steps = unjson_floats(state["pending"]), unjson_floats(state["steps"])
+        opt.generation, opt.evaluations = state["generation"], state["evaluations"]
+        opt.best_x = unjson_floats(state["best_x"])
+        if opt.best_x is not None:
+            opt.best_error = float(state["best_error"])
+        opt.best_omc = unjson_floats(state["best_omc"])
+        opt.history = [GenerationRecord(**h) for h in state["history"]]
+        opt.stop_reason = state["stop_reason"]
+        opt._elapsed = float(state["elapsed_s"])
+        return opt

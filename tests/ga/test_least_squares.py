@@ -1,0 +1,131 @@
+"""The least-squares strategy (ga.least_squares): convergence where the targets are reachable,
+bounds, exact resume, and bad input. References are the problems' known solutions."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from ga.base import DesignSpace, Objective
+from ga.factory import make_optimizer, needs_objective, optimizer_from_json
+from ga.least_squares import LeastSquaresOptimizer
+
+SPACE = DesignSpace.from_bounds(["a", "b", "c", "d"], [0.0, -1.0, 10.0, 0.5], [1.0, 1.0, 20.0, 0.7])
+X_STAR = np.array([0.3, 0.25, 17.0, 0.55])
+
+
+def curved(x: np.ndarray) -> np.ndarray:
+    """Six smooth, coupled criteria of four variables (zero residual at ``X_STAR``)."""
+    a, b, c, d = x.T
+    return np.stack([a**2 + b, a * b * c, np.sin(b) + d, np.exp(d) * a, c / 10 + d**2,
+                     a - b + 0.1 * c], axis=1)  # fmt: skip
+
+
+def _objective(f=curved, x_star=X_STAR) -> Objective:
+    return Objective.create(targets=f(x_star[None])[0])
+
+
+def _run(opt, f=curved, asked: list | None = None, restore: bool = False):
+    while not opt.done:
+        if restore:
+            opt = optimizer_from_json(json.loads(opt.to_json()))
+        x = opt.ask()
+        if asked is not None:
+            asked.append(x)
+        if restore:
+            opt = optimizer_from_json(json.loads(opt.to_json()))
+            np.testing.assert_array_equal(opt.ask(), x)  # the pending batch survives
+        opt.tell(omc=f(x))
+    return opt
+
+
+@pytest.mark.parametrize("norm", ["l1", "l2"])
+def test_recovers_the_solution_of_a_reachable_nonlinear_problem(norm):
+    """From a Sobol' start the zero-residual solution is found to 1e-6 of each box width in
+    a few dozen generations, for five seeds; each generation is one batch of designs."""
+    width = SPACE.ub - SPACE.lb
+    for seed in range(5):
+        opt = _run(make_optimizer("lsq", SPACE, _objective(),
+                                  {"target_error": 1e-6, "norm": norm}, seed))  # fmt: skip
+        r = opt.result()
+        assert r.stop_reason == "fitness" and r.best_error < 1e-6, (seed, r.best_error)
+        assert np.all(np.abs(r.best_x - X_STAR) < 1e-6 * width), (seed, r.best_x)
+        assert r.generations < 60, r.generations
+        assert r.evaluations == sum(h.population for h in r.history)
+        np.testing.assert_allclose(r.best_omc, curved(r.best_x[None])[0], rtol=1e-12)
+        best = [h.best_error for h in r.history]
+        assert best == sorted(best, reverse=True)
+
+
+def test_far_fewer_simulations_than_cmaes_on_the_same_problem():
+    """The point of the strategy (ADR 0014): to Err < 0.01 %, an order of magnitude fewer
+    evaluations than CMA-ES (same objective, ranges measured on each one's first batch)."""
+    n = {}
+    for strategy in ("lsq", "cmaes"):
+        opt = _run(make_optimizer(strategy, SPACE, _objective(),
+                                  {"target_error": 1e-2, "derivative_tol": 0.0,
+                                   "max_generations": 2000}, 0))  # fmt: skip
+        assert opt.result().stop_reason == "fitness", strategy
+        n[strategy] = opt.result().evaluations
+    assert 5 * n["lsq"] < n["cmaes"], n
+
+
+def test_an_unreachable_target_ends_on_the_bound_it_pushes_against():
+    """OMC = x with target a = 1.4 beyond ub = 1: the run ends with a on its bound (held by
+    the active set) and the other three at their targets; every asked design is inside."""
+    target = np.array([1.4, 0.25, 17.0, 0.55])
+    asked: list = []
+    opt = _run(make_optimizer("lsq", SPACE, Objective.create(targets=target),
+                              {"target_error": 0.0}, 1), f=lambda x: x, asked=asked)  # fmt: skip
+    x = np.concatenate(asked)
+    assert np.all(x >= SPACE.lb) and np.all(x <= SPACE.ub)
+    r = opt.result()
+    assert r.best_x[0] == SPACE.ub[0]
+    np.testing.assert_allclose(r.best_x[1:], target[1:], atol=1e-9 * 20)
+    assert opt.stop_reason in ("lsq:stalled", "max_generations")
+
+
+def test_json_round_trip_after_every_ask_and_every_tell_is_bit_identical():
+    settings = {"target_error": 0.0, "max_generations": 30}
+    ref_asked: list = []
+    ref = _run(make_optimizer("lsq", SPACE, _objective(), settings, 3), asked=ref_asked)
+    asked: list = []
+    opt = _run(make_optimizer("lsq", SPACE, _objective(), settings, 3), asked=asked,
+               restore=True)  # fmt: skip
+    assert len(asked) == len(ref_asked)
+    for a, b in zip(asked, ref_asked, strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert opt.result().to_dict() == ref.result().to_dict()
+
+
+def test_missing_criteria_get_a_large_residual_and_the_state_stays_strict_json():
+    opt = make_optimizer("lsq", SPACE, _objective(), {}, 0)
+    x = opt.ask()
+    omc = curved(x)
+    omc[1:, 2] = np.nan  # all but the first design miss a criterion
+    opt.tell(omc=omc)
+    assert opt.result().best_x.tolist() == x[0].tolist()  # the complete one is the centre
+    np.testing.assert_allclose(opt.u_c, (x[0] - SPACE.lb) / (SPACE.ub - SPACE.lb), rtol=1e-12)
+    x2 = opt.ask()
+    opt.tell(omc=np.full((len(x2), 6), np.nan))  # a whole Jacobian batch failed
+    assert not opt.done
+    json.loads(opt.to_json(), parse_constant=lambda c: pytest.fail(f"constant {c}"))
+    assert np.all(np.isfinite(opt.jac))
+
+
+def test_needs_the_objective_and_the_omc():
+    assert needs_objective("lsq") and not needs_objective("cmaes")
+    opt = LeastSquaresOptimizer(SPACE, None)
+    opt.ask()
+    with pytest.raises(ValueError, match="objective and the OMC"):
+        opt.tell(omc=np.zeros((24, 6)))
+    opt = LeastSquaresOptimizer(SPACE, _objective())
+    x = opt.ask()
+    with pytest.raises(ValueError, match="objective and the OMC"):
+        opt.tell(fitness=np.zeros(len(x)))
+    with pytest.raises(ValueError, match=r"settings\.fd_step"):
+        LeastSquaresOptimizer(SPACE, _objective(), {"fd_step": 0.5})
+    with pytest.raises(ValueError, match=r"settings\.simplex"):
+        LeastSquaresOptimizer(SPACE, _objective(), {"simplex": 1})
