@@ -65,7 +65,10 @@ def test_dashboard_is_not_part_of_the_api_schema(anon):
 # ---------------------------------------------------------------------------- catalogue
 def test_optimizer_catalogue_carries_the_methods_defaults(alice):
     cat = {o["strategy"]: o for o in alice.get("/v1/catalog/optimizers").json()}
-    assert set(cat) == {"ga", "cmaes", "de"}
+    assert set(cat) == {"ga", "cmaes", "de", "lsq"}
+    lsq = {s["name"]: s for s in cat["lsq"]["settings"]}
+    assert lsq["norm"]["choices"] == ["l1", "l2"] and lsq["norm"]["default"] == "l1"
+    assert lsq["fd_step"]["exclusive_minimum"] == 0 and lsq["derivative_tol"]["default"] == 0
     ga = {s["name"]: s for s in cat["ga"]["settings"]}
     # the method: 16-bit coding, 4-point crossover, Sobol initial population of 120
     assert ga["bits"]["default"] == 16 and ga["bits"]["type"] == "integer"

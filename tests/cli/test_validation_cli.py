@@ -151,8 +151,9 @@ def test_surrogate_quick_validation_simulates_less(quick_surrogate):
     assert r["best_error"] < 0.2 * _base_error(r), r["best_error"]
 
 
-@pytest.mark.xfail(strict=True, reason="issue 8/7 open: the quick case's floor is structural, "
-                   "with or without the meta-model; see docs/adr/0009-validation.md")  # fmt: skip
+@pytest.mark.xfail(strict=True, reason="issue 8 open: the population search over the eight "
+                   "reduced CVs ends near 12 %, with or without the meta-model (floor of the "
+                   "reduced set); see docs/adr/0014-least-squares-strategy.md")  # fmt: skip
 def test_surrogate_quick_validation_reaches_one_percent(quick_surrogate):
     """Issue 8's must-show: the surrogate-assisted quick case ends below 1 % actual error."""
     assert quick_surrogate["result"]["surrogate"]["actual_error"] < 1.0
