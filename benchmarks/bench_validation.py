@@ -7,7 +7,7 @@ For every tire (``--tire``, default the MF 6.1 sample tire) and configuration, t
 command ``tireopt validate --tire T --out DIR`` in a subprocess: the real tire simulated
 through the five validation maneuvers (ramp steer, single sine, step steer, swept sine,
 straight braking), its OMC made the targets, CMA-ES from the generic base tire over the
-17 CVs of :data:`analysis.validation.case.FULL_CVS` (``--quick``: the reduced case, passed
+21 CVs of :data:`analysis.validation.case.FULL_CVS` (``--quick``: the reduced case, passed
 through), the report built and written. Configurations:
 
 * ``local`` — the embedded default: SQLite file in DIR and the local process pool
@@ -50,30 +50,30 @@ validate.log, the worker logs); without it a temporary directory is used and rem
 
 Results
 -------
-This machine: 2 vCPUs (AMD EPYC, KVM), Python 3.11; full case (17 CVs, CMA-ES λ = 24, the
-540 s wall stop of :data:`analysis.validation.case.FULL_OPTIMIZER`), 32 criteria, commit of
-2026-12-13. Commands::
+This machine: 2 vCPUs (AMD EPYC, KVM), Python 3.11; full case (21 CVs with the five of the
+κ-induced side force, CMA-ES λ = 24, the 540 s wall stop of
+:data:`analysis.validation.case.FULL_OPTIMIZER`), 32 criteria, 2026-12-13 (after ADR 0009's
+addendum 2). Command::
 
     .venv/bin/python benchmarks/bench_validation.py --configs local,celery \\
         --tire ../shared/tires/MagicFormula61_Paramerters.tir
-    .venv/bin/python benchmarks/bench_validation.py --configs local \\
-        --tire ../shared/tires/MagicFormula52_Paramerters.tir \\
-        --tire ../shared/tires/MagicFormula62_Paramerters.tir
 
-(per maneuver: ramp / step / sine / frequency response / braking)::
+::
 
-    config tire      wall s evals gens evals/s Err %  per maneuver %              NRMS
-    local  MF 6.1 s.  547.8  6216  259    11.5  4.33  1.02/2.19/0.68/0.25/0.19  0.089
-    celery MF 6.1 s.  548.4  7992  333    14.8  4.27  1.01/2.13/0.66/0.29/0.18  0.092
-    local  MF 5.2 s.  551.4  6360  265    11.7 16.4   6.96/4.02/1.73/3.55/0.18  0.112
-    local  MF 6.2 s.  549.6  5256  219     9.7  4.36  as MF 6.1 (the same tire) 0.089
+    config tire      wall s evals gens evals/s Err %  max maneuver %  max NRMS  passed  stop
+    local  MF 6.1 s.  405.9  6648  277    16.6  0.994  0.489 (sine)    0.011     yes     fitness
+    celery MF 6.1 s.  370.8  6648  277    18.3  0.994  0.489 (sine)    0.011     yes     fitness
 
-Every run stays within 600 s (the time criterion stops it at 540 s); none passes (< 1 % per
-maneuver and NRMS ≤ 5 %): see ``docs/adr/0009-validation.md`` for why (the CV catalogue does
-not carry the κ-induced side force with camber and the M_z behaviour this car sees). The
-machine was not idle for the local MF 6.1 and MF 6.2 runs (other tests ran beside them), so
-their evaluation rates are low; the Celery run had it to itself. The 335/65 R22.5 truck tire
-(F_z0 = 16.9 kN, R_0 = 0.50 m) does not fit the passenger car and was not run.
+Both pass (< 1 % per maneuver, NRMS ≤ 5 %) within 600 s, with the same result (same seed,
+deterministic simulator); 127× less wall time than the authors' 13.1 h for one maneuver on a
+meta-model. Run separately with ``tireopt validate``: the MF 6.2 sample (the same
+coefficients) gives the same numbers; the MF 5.2 sample fails (13.2 % at the 540 s wall stop;
+ADR 0009); the 335/65 R22.5 truck tire (F_z0 = 16.9 kN, R_0 = 0.50 m) does not fit the
+passenger car and was not run.
+
+Before the κ-induced side-force CVs (17 CVs, same commands, earlier the same day) no run passed:
+local MF 6.1 4.33 %, celery MF 6.1 4.27 %, local MF 5.2 16.4 %, local MF 6.2 4.36 %, each at
+the 540 s wall stop.
 """
 
 from __future__ import annotations
