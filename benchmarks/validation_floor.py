@@ -32,18 +32,22 @@ load change, slip shape, slip-angle decay; 60 CVs)::
 
                                       Err   ramp  sine  step  freq brake
     real                              0.00   (the bookkeeping's check)
-    clone (60 CVs)                    5.78   0.81  1.39  1.34  0.53  1.71
-    clone, before the S_Vyk CVs (56) 18.84   3.70  2.50  3.63  2.50  6.52
-    clone + RVY                       5.25   1.22  1.03  0.56  0.53  1.92
-    + RVY + aligning (Q*Z, SSZ)       4.43   0.79  1.38  1.20  0.16  0.90
-    + RVY + combined lateral (R*Y)    8.96   1.74  0.85  0.65  0.76  4.96
-    + RVY + lateral pure (P*Y)        4.83   1.10  0.48  0.94  0.61  1.70
-    + RVY + longitudinal (P*X)        5.28   0.86  1.17  0.92  0.35  1.97
-    clone on a base with RVY5 = 1     5.19
-    ... RVY5 = 0.5                    5.19
-    ... RVY5 = -0.006 (the real's)    5.21
+    clone (60 CVs)                    5.31   0.81  1.39  1.35  0.53  1.23
+    clone, before the S_Vyk CVs (56) 16.75   3.70  2.50  3.64  2.50  4.42
+    clone + RVY                       4.71   1.22  1.03  0.56  0.53  1.37
+    + RVY + aligning (Q*Z, SSZ)       4.23   0.79  1.38  1.21  0.16  0.70
+    + RVY + combined lateral (R*Y)    7.38   1.74  0.85  0.64  0.76  3.38
+    + RVY + lateral pure (P*Y)        4.37   1.10  0.48  0.94  0.61  1.24
+    + RVY + longitudinal (P*X)        4.74   0.86  1.17  0.92  0.35  1.43
+    clone on a base with RVY5 = 1     4.69
+    ... RVY5 = 0.5                    4.69
+    ... RVY5 = -0.006 (the real's)    4.70
 
-The clone now reaches what copying RVY1-6 reaches (5.8 against 5.3 %). A first version with
+(Ranges from the Sobol' design of :data:`REDUCED_CVS` in their default bounds; since
+``fy_kappa_induced`` is read at α = 0 its bounds are ±300 N instead of ±200 N, which widens
+some ranges against the first table's.)
+
+The clone now reaches about what copying RVY1-6 reaches (5.3 against 4.7 %). A first version with
 the force CVs at α = 3° made it worse (31 %, braking 19 %): the odd part of F_y at 3° holds
 G_yκ's asymmetry (RHY1) besides S_Vyκ; the generic base has none, so its S_Vyκ carried it,
 amplified by the slip-angle decay, into straight braking. RVY5, the slip shape beyond the two
@@ -89,14 +93,14 @@ def main(argv: list[str] | None = None) -> int:
     from analysis.validation.case import (
         REDUCED_CVS,
         VALIDATION_MANEUVERS,
+        clone_on_base,
         neutral_base_text,
         reference_criteria,
     )
     from ga.base import Objective
     from sim.evaluation import evaluate
     from sim.omc import get_omc
-    from sim.tire.cv_catalogue import cv_names, default_bounds
-    from sim.tire.cv_translate import cv_to_mf, mf_to_cv
+    from sim.tire.cv_catalogue import default_bounds
     from sim.tire.parameters import MFParameterBatch
     from sim.tire.tir_io import parse_tir, read_tir
     from sim.vehicle.parameters import DEFAULT_VEHICLE
@@ -124,16 +128,11 @@ def main(argv: list[str] | None = None) -> int:
         cols = " ".join(f"{short.get(m, m)} {v:4.2f}" for m, v in zip(maneuvers, per, strict=True))
         print(f"{label:<37} Err {float(objective.error(o)[0]):6.2f}  {cols}", flush=True)
 
-    every = list(cv_names(real.version))
-    cvs = mf_to_cv(real, every)
-    ok = np.isfinite(cvs[0])
-    used = [n for n, k in zip(every, ok, strict=True) if k]
-    clone = cv_to_mf(cvs[:, ok], base, used).params
+    clone, used, _why = clone_on_base(real, base)
     report("real", real)
     report(f"clone ({len(used)} CVs)", clone)
-    old = [n for n in used if n not in SVYK_NEW]
-    report(f"clone, before the S_Vyk CVs ({len(old)})", cv_to_mf(cvs[:, ok][:, [used.index(n)
-           for n in old]], base, old).params)  # fmt: skip
+    before, old, _why = clone_on_base(real, base, SVYK_NEW)
+    report(f"clone, before the S_Vyk CVs ({len(old)})", before)
     for label, prefixes in GROUPS.items():
         values = {k: float(v[0]) for k, v in clone.values.items()}
         values.update({k: float(v[0]) for k, v in real.values.items() if k.startswith(prefixes)})
@@ -143,7 +142,7 @@ def main(argv: list[str] | None = None) -> int:
         values = {k: float(v[0]) for k, v in base.values.items()}
         values["RVY5"] = rvy5
         b5 = MFParameterBatch.from_dict(values)
-        report(f"clone on a base with RVY5 = {rvy5:g}", cv_to_mf(cvs[:, ok], b5, used).params)
+        report(f"clone on a base with RVY5 = {rvy5:g}", clone_on_base(real, b5)[0])
     return 0
 
 

@@ -68,6 +68,10 @@ class DesignSpace:
         """Number of design variables d."""
         return len(self.names)
 
+    def from_unit(self, u: np.ndarray) -> np.ndarray:
+        """Designs ``x = lb + u (ub − lb)`` of normalised ``u ∈ [0, 1]^d``, clipped to the box."""
+        return np.clip(self.lb + u * (self.ub - self.lb), self.lb, self.ub)
+
     def to_dict(self) -> dict:
         return {"names": list(self.names), "lb": self.lb.tolist(), "ub": self.ub.tolist()}
 
@@ -222,10 +226,12 @@ class Optimizer(ABC):
         :data:`FAILED_ERROR`.
         """
 
+    stop_reason: str | None = None  #: the criterion that ended the run, or None
+
     @property
-    @abstractmethod
     def done(self) -> bool:
         """True once a stop criterion fired."""
+        return self.stop_reason is not None
 
     @abstractmethod
     def result(self) -> OptimizationResult:
@@ -277,6 +283,13 @@ class Optimizer(ABC):
         if err.shape != (n,):
             raise ValueError(f"tell: expected {n} results, got {err.size}")
         return np.where(np.isfinite(err), err, FAILED_ERROR), objective, told_omc
+
+    def _keep_best(self, x: np.ndarray, err: np.ndarray, omc: np.ndarray | None) -> None:
+        """Best-so-far ``best_x``, ``best_error``, ``best_omc`` from told designs ``x`` (n, d)."""
+        i = int(np.argmin(err))
+        if err[i] < self.best_error:
+            self.best_x, self.best_error = np.array(x[i], dtype=float), float(err[i])
+            self.best_omc = None if omc is None else np.array(omc[i], dtype=float)
 
     def _best_result(self, best_x, best_error: float, best_omc) -> OptimizationResult:
         """The result record from the best design so far and the run's bookkeeping."""

@@ -151,14 +151,6 @@ class CMAESOptimizer(Optimizer):
         self._t0 = time.perf_counter()
 
     # ------------------------------------------------------------------ ask / tell
-    @property
-    def done(self) -> bool:
-        return self.stop_reason is not None
-
-    def _to_x(self, u: np.ndarray) -> np.ndarray:
-        return np.clip(self.space.lb + u * (self.space.ub - self.space.lb),
-                       self.space.lb, self.space.ub)  # fmt: skip
-
     def _sample(self) -> None:
         self._pending = self._es.ask()
         self._digest = _chain(self._digest, np.array(self._pending))
@@ -175,7 +167,7 @@ class CMAESOptimizer(Optimizer):
             raise RuntimeError(f"ask: the run has stopped ({self.stop_reason})")
         if self._pending is None:
             self._sample()
-        return self._to_x(np.array(self._pending))
+        return self.space.from_unit(np.array(self._pending))
 
     def tell(self, fitness: np.ndarray | None = None, omc: np.ndarray | None = None) -> None:
         """Results of the last :meth:`ask` (errors (λ,) and/or OMC (λ, k))."""
@@ -183,11 +175,7 @@ class CMAESOptimizer(Optimizer):
             raise RuntimeError("tell: nothing was asked")
         n = len(self._pending)
         err, self.objective, told_omc = self._told_results(self.objective, fitness, omc, n)
-        x = self._to_x(np.array(self._pending))
-        i = int(np.argmin(err))
-        if err[i] < self.best_error:
-            self.best_x, self.best_error = x[i].copy(), float(err[i])
-            self.best_omc = None if told_omc is None else told_omc[i].copy()
+        self._keep_best(self.space.from_unit(np.array(self._pending)), err, told_omc)
         cma_stop = self._update(err)
         self._told.append(err.tolist())
         self.evaluations += n

@@ -134,16 +134,8 @@ class DEOptimizer(Optimizer):
         self._t0 = time.perf_counter()
 
     # ------------------------------------------------------------------ ask / tell
-    @property
-    def done(self) -> bool:
-        return self.stop_reason is not None
-
     def _rng(self, g: int) -> np.random.Generator:
         return np.random.default_rng([self.seed, g])
-
-    def _to_x(self, u: np.ndarray) -> np.ndarray:
-        return np.clip(self.space.lb + u * (self.space.ub - self.space.lb),
-                       self.space.lb, self.space.ub)  # fmt: skip
 
     def _initial(self) -> np.ndarray:
         n = self.settings.popsize
@@ -160,7 +152,7 @@ class DEOptimizer(Optimizer):
             else:
                 s, rng = self.settings, self._rng(self.generation)
                 self.pending = trial_vectors(self.pop, self.errors, s.F, s.CR, s.variant, rng)
-        return self._to_x(self.pending)
+        return self.space.from_unit(self.pending)
 
     def tell(self, fitness: np.ndarray | None = None, omc: np.ndarray | None = None) -> None:
         """Results of the last :meth:`ask` (errors (n,) and/or OMC (n, k))."""
@@ -168,10 +160,7 @@ class DEOptimizer(Optimizer):
             raise RuntimeError("tell: nothing was asked")
         n = self.pending.shape[0]
         err, self.objective, told_omc = self._told_results(self.objective, fitness, omc, n)
-        i = int(np.argmin(err))
-        if err[i] < self.best_error:
-            self.best_x, self.best_error = self._to_x(self.pending[i]), float(err[i])
-            self.best_omc = None if told_omc is None else told_omc[i].copy()
+        self._keep_best(self.space.from_unit(self.pending), err, told_omc)
         if self.pop is None:
             self.pop, self.errors = self.pending, err
         else:
@@ -195,7 +184,7 @@ class DEOptimizer(Optimizer):
         """Current designs (n, d) and their errors (n,), in population order."""
         if self.pop is None:
             raise RuntimeError("population: no generation has been told")
-        return self._to_x(self.pop), self.errors.copy()
+        return self.space.from_unit(self.pop), self.errors.copy()
 
     # ------------------------------------------------------------------ state
     def state(self) -> dict:

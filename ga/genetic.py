@@ -81,10 +81,6 @@ class GeneticAlgorithm(Optimizer):
         self._t0 = time.perf_counter()
 
     # ------------------------------------------------------------------ ask / tell
-    @property
-    def done(self) -> bool:
-        return self.stop_reason is not None
-
     def _rng(self, g: int) -> np.random.Generator:
         return np.random.default_rng([self.seed, g])
 

@@ -126,14 +126,6 @@ class LeastSquaresOptimizer(Optimizer):
         self._t0 = time.perf_counter()
 
     # ------------------------------------------------------------------ helpers
-    @property
-    def done(self) -> bool:
-        return self.stop_reason is not None
-
-    def _to_x(self, u: np.ndarray) -> np.ndarray:
-        return np.clip(self.space.lb + u * (self.space.ub - self.space.lb),
-                       self.space.lb, self.space.ub)  # fmt: skip
-
     def residuals(self, omc: np.ndarray) -> np.ndarray:
         """``r = (OMC − target)/range · w · 100`` [%], rows of ``omc`` (n, k); needs ranges."""
         o = self.objective
@@ -185,7 +177,7 @@ class LeastSquaresOptimizer(Optimizer):
             raise RuntimeError(f"ask: the run has stopped ({self.stop_reason})")
         if self._pending is None:
             self._pending, self._steps = self._design_batch()
-        return self._to_x(self._pending)
+        return self.space.from_unit(self._pending)
 
     def tell(self, fitness: np.ndarray | None = None, omc: np.ndarray | None = None) -> None:
         """Results of the last :meth:`ask`: the OMC (n, k) are required, errors optional."""
@@ -198,11 +190,7 @@ class LeastSquaresOptimizer(Optimizer):
         err, self.objective, told = self._told_results(self.objective, fitness, omc, n)
         if self.objective.ranges is None:  # told errors of the caller: measure them here too
             self.objective = self.objective.with_ranges_from(told)
-        x = self._to_x(self._pending)
-        i = int(np.argmin(err))
-        if err[i] < self.best_error:
-            self.best_x, self.best_error = x[i].copy(), float(err[i])
-            self.best_omc = told[i].copy()
+        self._keep_best(self.space.from_unit(self._pending), err, told)
         r = self.residuals(told)
         ss = self._merit(r)
         if self.phase == "init":

@@ -198,3 +198,20 @@ def validation_spec(
     if surrogate is not None:
         spec["optimizer"]["surrogate"] = dict(surrogate)
     return spec, crit
+
+
+def clone_on_base(
+    real: MFParameterBatch, base: MFParameterBatch, exclude: tuple[str, ...] = ()
+) -> tuple[MFParameterBatch, list[str], str]:
+    """The real tire's own CVs (every one its version defines, but ``exclude``) translated
+    onto ``base``: the floor of a design set (ADR 0009). Returns the parameters, the CVs
+    carried, and the translation's reason if it was infeasible (else ``""``)."""
+    from sim.tire.cv_catalogue import cv_names
+    from sim.tire.cv_translate import cv_to_mf, mf_to_cv
+
+    names = [n for n in cv_names(real.version) if n not in exclude]
+    cvs = mf_to_cv(real, names)
+    ok = np.isfinite(cvs[0])
+    used = [n for n, k in zip(names, ok, strict=True) if k]
+    res = cv_to_mf(cvs[:, ok], base, used)
+    return res.params, used, res.reasons[0]

@@ -15,7 +15,7 @@ validation floor (``benchmarks/validation_floor.py``, ADR 0009) found missing. T
   the offsets, so the CV is S_Vyκ itself, the side force of straight braking; at 3° it also
   held ``G_yκ``'s asymmetry (RHY1), which S_Vyκ then carried, amplified by the slip-angle
   decay, into braking (the first version of this block: validation floor 31 % instead of
-  5.8 %, ADR 0009);
+  5.3 %, ADR 0009);
 * ``fy_kappa_induced_camber`` [N/rad]: its secant over γ = ±1° -> RVY3;
 * ``fy_kappa_induced_load`` [-]: the change of the odd part per unit load from FNOMIN to the
   second load, ``odd(F₂)/F₂ - odd(F₀)/F₀`` -> RVY2;

@@ -10,20 +10,19 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from analysis.studies import sample
 from analysis.validation.case import (
     REDUCED_CVS,
     VALIDATION_MANEUVERS,
+    clone_on_base,
     neutral_base_text,
     reference_criteria,
 )
 from ga.base import Objective
 from sim.evaluation import evaluate
-from sim.tire.cv_catalogue import cv_names, default_bounds
-from sim.tire.cv_translate import cv_to_mf, mf_to_cv
+from sim.tire.cv_catalogue import default_bounds
 from sim.tire.tir_io import parse_tir, read_tir
 from sim.vehicle.parameters import DEFAULT_VEHICLE
 
@@ -54,13 +53,9 @@ def floor_case():
 
 def _clone_error(floor_case, drop: tuple[str, ...] = ()) -> float:
     real, base, names, objective = floor_case
-    every = [n for n in cv_names(real.version) if n not in drop]
-    cvs = mf_to_cv(real, every)
-    ok = np.isfinite(cvs[0])
-    used = [n for n, k in zip(every, ok, strict=True) if k]
-    res = cv_to_mf(cvs[:, ok], base, used)
-    assert res.feasible[0], res.reasons[0]
-    o = evaluate(res.params, None, DEFAULT_VEHICLE, list(VALIDATION_MANEUVERS), names).omc
+    clone, _used, why = clone_on_base(real, base, drop)
+    assert not why, why
+    o = evaluate(clone, None, DEFAULT_VEHICLE, list(VALIDATION_MANEUVERS), names).omc
     return float(objective.error(o)[0])
 
 
