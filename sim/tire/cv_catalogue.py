@@ -635,6 +635,20 @@ CATALOGUE: tuple[CharacteristicValue, ...] = (
         mf=("PDX2",),
     ),
     _cv(
+        "fx_peak_asym_load",
+        "ΔF_x,max(F_z2) − ΔF_x,max",
+        "-",
+        "load",
+        "Load change of the drive/brake peak asymmetry: fx_peak_asym_nom's definition at "
+        "0.5 FNOMIN minus its value at FNOMIN (load dependence of the vertical shift SVx; "
+        "under braking the front wheels gain and the rear lose load).",
+        -0.03,
+        0.03,
+        display=_PCT,
+        phys=(-1.0, 1.0),
+        mf=("PVX2",),
+    ),
+    _cv(
         "kappa_peak_load_ratio",
         "κ_peak(F_z2)/κ_peak",
         "-",

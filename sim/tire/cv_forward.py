@@ -36,7 +36,7 @@ _F = np.ndarray
 
 
 def _fw_pure(p: Mapping[str, _F], ref: Ref, out: dict[str, _F], d: PureDirection) -> None:
-    """The ten pure-slip CVs of direction ``d`` (at FNOMIN and the second load)."""
+    """The pure-slip CVs of direction ``d`` (at FNOMIN and the second load)."""
     n0, n2 = d.coefficients(p, ref, ref.F0), d.coefficients(p, ref, ref.F2)
     c0 = pure_characteristics(n0, d.x_lim, d.lim_side)
     c2 = pure_characteristics(n2, d.x_lim, d.lim_side)
@@ -49,6 +49,8 @@ def _fw_pure(p: Mapping[str, _F], ref: Ref, out: dict[str, _F], d: PureDirection
     out[cv["k_ratio"]] = safe_div(n2.K, n0.K)
     out[cv["mu_ratio"]] = safe_div(c2["mu"], c0["mu"])
     out[cv["peak_ratio"]] = safe_div(c2["peak"], c0["peak"])
+    if "pasym_load" in cv:
+        out[cv["pasym_load"]] = c2["pasym"] - c0["pasym"]
 
 
 def gyk_coeffs(p: Mapping[str, _F], ref: Ref) -> tuple[_F, _F, _F, _F]:

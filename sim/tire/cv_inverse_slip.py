@@ -60,6 +60,7 @@ def _solve_pure(
     dSH: _F,
     sv2_a: _F,
     sv2_c: _F,
+    pasym2: _F | None,
     feas: Feasibility,
     active: _F,
     what: str,
@@ -72,7 +73,8 @@ def _solve_pure(
     horizontal shift is found by a fixed-point iteration (the offset fixes
     ``y(SH)``; the peak positions, and with them C and E, depend on SH only at
     third order). ``SH(Fz2) = SH(Fz0) + dSH`` and ``SV(Fz2) = sv2_a SV(Fz0) + sv2_c``
-    follow from the inherited load coefficients.
+    follow from the inherited load coefficients, unless the peak asymmetry at the second
+    load ``pasym2`` is given: then ``SV(Fz2) = sign(K) pasym2 D(Fz2)`` as at FNOMIN.
     """
     mu0, pasym = t[keys["mu"]], t[keys["pasym"]]
     asym = t[keys["asym"]]
@@ -133,9 +135,13 @@ def _solve_pure(
         f"{what} curvature E is 0"))  # fmt: skip
     # second load
     SH2 = SH + dSH
-    SV2 = sv2_a * SV0 + sv2_c
     mu2 = mu0 * t[keys["mu_ratio"]]
-    d2 = mu2 * F2 - np.abs(SV2)
+    if pasym2 is None:
+        SV2 = sv2_a * SV0 + sv2_c
+        d2 = mu2 * F2 - np.abs(SV2)
+    else:  # max|F| = D + |SV|, SV = sign(K) pasym D (as at FNOMIN)
+        d2 = mu2 * F2 / (1 + np.abs(pasym2))
+        SV2 = sig * pasym2 * d2
     feas.fail(active & ~(d2 > 0), lambda i: (
         f"{keys['mu_ratio']}={fmt(t[keys['mu_ratio']][i])} gives no {what} peak at the "
         "second load"))  # fmt: skip
@@ -163,7 +169,8 @@ def _solve_pure(
         f"load: it needs a {what} curvature E > 1 (or, with the asymmetry factor "
         f"{fmt(P3[i])}, no curvature gives that mean peak slip)"))  # fmt: skip
     _ = SH2
-    return SimpleNamespace(C=C, E0=E0, P3=P3, E02=E02, SH=SH, SV=SV0, d0=d0, d2=d2, sig=sig)
+    return SimpleNamespace(C=C, E0=E0, P3=P3, E02=E02, SH=SH, SV=SV0, SV2=SV2, d0=d0, d2=d2,
+                           sig=sig)  # fmt: skip
 
 
 def _pky_two_loads(K0: _F, K2: _F, ref: Ref, P4: _F, LKY: _F) -> tuple[_F, _F, _F]:
@@ -211,12 +218,13 @@ def _inv_pure(
     sgnK: _F,
     stiffness: Callable[[_F, _F], dict[str, _F]],
 ) -> None:
-    """Pure-slip coefficients of direction ``d`` from its ten CVs.
+    """Pure-slip coefficients of direction ``d`` from its CVs.
 
     ``sgnK`` is the sign of the slip stiffness to realise; ``stiffness(K0, K2)``
     gives the stiffness coefficients (PKY1/2, PKX1/2) for the slip stiffness at
     both loads and marks what it cannot realise. PD?1/2, PC?1, PE?1/2 with the
-    asymmetry coefficient, PH?1 and PV?1 follow from :func:`_solve_pure`.
+    asymmetry coefficient, PH?1 and PV?1 (and PV?2 with ``pasym_load``) follow from
+    :func:`_solve_pure`.
     """
     ax, cv = d.ax, d.cvs
     scales = tuple(f"L{q}{ax}" for q in ("K", "MU", "C", "E", "H", "V"))
@@ -228,8 +236,9 @@ def _inv_pure(
     lv = p[f"LV{ax}"] * p[f"LMU{ax}"]
     dSH = p[f"PH{ax}2"] * (ref.dfz2 - ref.dfz0) * p[f"LH{ax}"]
     sv2_c = ref.F2 * p[f"PV{ax}2"] * (ref.dfz2 - ref.dfz0) * lv
+    pasym2 = t[cv["pasym"]] + t[cv["pasym_load"]] if "pasym_load" in cv else None
     s = _solve_pure(t, cv, ref.F0, ref.F2, K0, K2, d.x_lim, d.lim_side, dSH, ref.F2 / ref.F0,
-                    sv2_c, feas, active, d.what, p[f"PC{ax}1"] * p[f"LC{ax}"])  # fmt: skip
+                    sv2_c, pasym2, feas, active, d.what, p[f"PC{ax}1"] * p[f"LC{ax}"])  # fmt: skip
     sgnD = sgn1(p[f"PD{ax}1"] + p[f"PD{ax}2"] * ref.dfz0)
     m0 = sgnD * s.d0 / (ref.F0 * p[f"LMU{ax}"])
     m2 = sgnD * s.d2 / (ref.F2 * p[f"LMU{ax}"])
@@ -242,7 +251,12 @@ def _inv_pure(
     new[f"PE{ax}1"], new[f"PE{ax}2"] = two_load_linear(e0, e2, ref.dfz0, ref.dfz2)
     new[d.e_asym] = s.P3
     new[f"PH{ax}1"] = s.SH / p[f"LH{ax}"] - p[f"PH{ax}2"] * ref.dfz0
-    new[f"PV{ax}1"] = s.SV / (ref.F0 * lv) - p[f"PV{ax}2"] * ref.dfz0
+    if pasym2 is None:
+        new[f"PV{ax}1"] = s.SV / (ref.F0 * lv) - p[f"PV{ax}2"] * ref.dfz0
+    else:
+        new[f"PV{ax}1"], new[f"PV{ax}2"] = two_load_linear(
+            s.SV / (ref.F0 * lv), s.SV2 / (ref.F2 * lv), ref.dfz0, ref.dfz2
+        )
     write(p, new, feas, active)
 
 

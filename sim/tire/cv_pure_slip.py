@@ -125,7 +125,9 @@ class PureDirection:
     """One pure-slip direction: coefficients, limit-slip convention and its ten CVs.
 
     ``cvs`` maps the roles ``k, mu, peak, asym, pasym, limit, offset, k_ratio,
-    mu_ratio, peak_ratio`` to the CV names. ``x_lim = None`` puts the limit
+    mu_ratio, peak_ratio`` to the CV names, and optionally ``pasym_load`` (the peak
+    asymmetry at the second load minus at FNOMIN, which drives PV?2; without it PV?2 is
+    the base's). ``x_lim = None`` puts the limit
     slip at ``ALPHA_LIMIT_FACTOR`` times the positive peak slip; ``lim_side``
     is the extremum the limit ratio refers to (see :func:`pure_characteristics`).
     """
@@ -145,8 +147,8 @@ _ROLES = ("k", "mu", "peak", "asym", "pasym", "limit", "offset", "k_ratio", "mu_
           "peak_ratio")  # fmt: skip
 
 
-def _by_role(*names: str) -> dict[str, str]:
-    return dict(zip(_ROLES, names, strict=True))
+def _by_role(*names: str, **optional: str) -> dict[str, str]:
+    return dict(zip(_ROLES, names, strict=True)) | optional
 
 
 #: The lateral pure-slip direction (Fy0 over alpha).
@@ -163,5 +165,5 @@ PURE_FX = PureDirection(
     lim_side=-1, e_asym="PEX4", e_quad="PEX3",
     cvs=_by_role("kx_nom", "mu_x_nom", "kappa_peak_norm", "kappa_peak_asym_nom",
                  "fx_peak_asym_nom", "fx_limit_ratio_nom", "fx_offset_nom", "kx_load_ratio",
-                 "mu_x_load_ratio", "kappa_peak_load_ratio"),
+                 "mu_x_load_ratio", "kappa_peak_load_ratio", pasym_load="fx_peak_asym_load"),
 )  # fmt: skip
