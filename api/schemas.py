@@ -108,7 +108,14 @@ class ResultOut(BaseModel):
     cvs: dict[str, float]
     omc_table: list[OMCRow]
     best_individual: dict[str, int] | None
-    mf_parameters: dict[str, float] = Field(description="MF parameters changed from the base")
+    mf_parameters: dict[str, float] = Field(
+        description="MF parameters changed from the base (a per-axle design: the front tire's)"
+    )
+    mf_parameters_by_axle: dict[str, dict[str, float]] | None = Field(
+        None,
+        description="Per-axle designs only: the changed MF parameters of the 'front' and the "
+        "'rear' tire",
+    )
     kind: str = Field(
         "optimize", description="Job kind: optimize, sensitivity, correlation or metamodel"
     )
@@ -219,7 +226,10 @@ class RampSteerCurveOut(BaseModel):
 
 class JobCurvesOut(BaseModel):
     individual_id: int | None = Field(description="The best individual the curves are of")
-    tires: dict[str, TireCurvesOut] = Field(description="base, target (if any), best (if any)")
+    tires: dict[str, TireCurvesOut] = Field(
+        description="base, target (if any), best (if any; a per-axle design: 'best front' "
+        "and 'best rear')"
+    )
     ramp_steer: dict[str, RampSteerCurveOut]
 
 

@@ -21,8 +21,9 @@ from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from services.db.models import Individual, Job
-from services.results import best_tire_parameters, omc_table
+from services.results import best_axle_parameters, omc_table
 from services.states import IndividualStatus
+from sim.axle_designs import TireSet
 from sim.tire.parameters import MFParameterBatch
 
 #: Slip angles [deg] of the tire curves (pure slip).
@@ -83,11 +84,12 @@ def tire_curves(tire: MFParameterBatch, loads: tuple[float, ...] | None = None) 
 
 
 def ramp_steer_curves(
-    tires: Mapping[str, MFParameterBatch], vehicle, settings: Mapping | None = None
+    tires: Mapping[str, TireSet], vehicle, settings: Mapping | None = None
 ) -> dict[str, dict]:
     """β(a_y) and δ_H(a_y) of the ramp steer (rising branch up to a_y,max), ISO 8855.
 
-    Tires of one MF version with the same parameter names run as one batch. Per tire
+    Tires of one MF version with the same parameter names run as one batch; a
+    ``(front, rear)`` pair (a per-axle design) runs alone. Per tire
     ``{ay [m/s²], beta [rad], delta_h [rad]}`` on :data:`RAMP_POINTS` a_y values; empty lists
     when the run failed before a rising branch of two points.
     """
@@ -96,10 +98,13 @@ def ramp_steer_curves(
 
     groups: dict[tuple, list[str]] = {}
     for label, t in tires.items():
-        groups.setdefault((t.version, tuple(sorted(t.values))), []).append(label)
+        key = ("pair", label) if isinstance(t, tuple) else (t.version, tuple(sorted(t.values)))
+        groups.setdefault(key, []).append(label)
     out: dict[str, dict] = {}
     for labels in groups.values():
-        batch = MFParameterBatch.concat([tires[k] for k in labels])
+        first = tires[labels[0]]
+        batch = first if isinstance(first, tuple) else MFParameterBatch.concat(
+            [tires[k] for k in labels])  # fmt: skip
         run = run_maneuvers(batch, vehicle, [("ramp_steer", dict(settings or {}))],
                             signals="core")["ramp_steer"]  # fmt: skip
         s = run.signals
@@ -116,15 +121,32 @@ def ramp_steer_curves(
     return {k: out[k] for k in tires}
 
 
-def job_tires(context: dict, best_cvs: Mapping[str, float] | None) -> dict[str, MFParameterBatch]:
-    """``{'base', 'target'?, 'best'?}``: the tires the job page compares."""
-    tires = {"base": MFParameterBatch.from_dict(context["base_tire"]["parameters"])}
+def job_tires(context: dict, best_cvs: Mapping[str, float] | None) -> dict[str, TireSet]:
+    """``{'base', 'target'?, 'best'?}``: the tires the job page compares (``best`` of a
+    per-axle design is its ``(front, rear)`` pair)."""
+    tires: dict[str, TireSet] = {
+        "base": MFParameterBatch.from_dict(context["base_tire"]["parameters"])
+    }
     if context.get("target_tire"):
         tires["target"] = MFParameterBatch.from_dict(context["target_tire"]["parameters"])
     if best_cvs is not None:
         genome = [float(best_cvs[n]) for n in context["cv_names"]]
-        tires["best"] = MFParameterBatch.from_dict(best_tire_parameters(context, genome))
+        by_axle = {a: MFParameterBatch.from_dict(p)
+                   for a, p in best_axle_parameters(context, genome).items()}  # fmt: skip
+        tires["best"] = by_axle["both"] if "both" in by_axle else (by_axle["front"],
+                                                                    by_axle["rear"])  # fmt: skip
     return tires
+
+
+def _single_tires(tires: Mapping[str, TireSet]) -> dict[str, MFParameterBatch]:
+    """Each tire by label; a pair ``best`` becomes ``best front`` and ``best rear``."""
+    out: dict[str, MFParameterBatch] = {}
+    for label, t in tires.items():
+        if isinstance(t, tuple):
+            out[f"{label} front"], out[f"{label} rear"] = t
+        else:
+            out[label] = t
+    return out
 
 
 def job_curves(context: dict, best_cvs: Mapping[str, float] | None) -> dict:
@@ -142,6 +164,6 @@ def job_curves(context: dict, best_cvs: Mapping[str, float] | None) -> dict:
     tires = job_tires(context, best_cvs)
     loads = curve_loads(tires.get("target", tires["base"]))  # the same loads for every tire
     return {
-        "tires": {k: tire_curves(t, loads) for k, t in tires.items()},
+        "tires": {label: tire_curves(t, loads) for label, t in _single_tires(tires).items()},
         "ramp_steer": ramp_steer_curves(tires, vehicle, ramp),
     }

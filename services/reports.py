@@ -3,7 +3,8 @@
 Reference tire: the job's target tire when it has one (``targets_from_tire`` — a validation),
 else the base tire (the report then shows what the optimization changed). The found tire is
 the base tire with the result's MF parameters (``result["mf_parameters"]``, stored once when
-the result was built). Both run through the job's maneuvers on the job's vehicle
+the result was built); a per-axle design's found car has its front and rear tire
+(``result["mf_parameters_by_axle"]``). Both run through the job's maneuvers on the job's vehicle
 (:func:`analysis.validation.compare.simulate_pair`); the report adds the convergence history,
 the OMC table, the maneuver errors, the curve and time-history NRMS, the tire curves and the
 CV identification (:mod:`analysis.report.html`).
@@ -14,6 +15,7 @@ from __future__ import annotations
 import platform
 from dataclasses import dataclass
 
+from sim.axle_designs import AXLES, TireSet, split_label
 from sim.tire.parameters import MFParameterBatch
 from sim.vehicle.parameters import VehicleParameters
 
@@ -34,22 +36,50 @@ class JobReport:
         return self
 
 
-def found_tire(context: dict, result: dict) -> MFParameterBatch:
-    """The base tire with the result's changed MF parameters."""
-    params = dict(context["base_tire"]["parameters"])
-    params.update(result.get("mf_parameters") or {})
-    return MFParameterBatch.from_dict(params)
+def found_tire(context: dict, result: dict) -> TireSet:
+    """The base tire with the result's changed MF parameters; a per-axle design's
+    ``(front, rear)`` pair (``result["mf_parameters_by_axle"]``)."""
+
+    def on_base(changed: dict) -> MFParameterBatch:
+        params = dict(context["base_tire"]["parameters"])
+        params.update(changed or {})
+        return MFParameterBatch.from_dict(params)
+
+    by_axle = result.get("mf_parameters_by_axle")
+    if by_axle:
+        return on_base(by_axle["front"]), on_base(by_axle["rear"])
+    return on_base(result.get("mf_parameters") or {})
+
+
+def _tire_curve_rows(reference: MFParameterBatch, found: TireSet) -> dict[str, float]:
+    from analysis.validation.compare import tire_curve_distance
+
+    if not isinstance(found, tuple):
+        return tire_curve_distance(reference, found)
+    return {f"{k} ({axle})": v for axle, tire in zip(AXLES, found, strict=True)
+            for k, v in tire_curve_distance(reference, tire).items()}  # fmt: skip
+
+
+def _cv_rows(reference: MFParameterBatch, found: TireSet, context: dict) -> list[dict]:
+    """:func:`analysis.validation.compare.cv_identification` of every design variable; a
+    per-axle label is read off its axle's tire (a plain one off the front tire)."""
+    from analysis.validation.compare import cv_identification
+
+    labels, lb, ub = context["cv_names"], context["lb"], context["ub"]
+    if not isinstance(found, tuple):
+        return cv_identification(reference, found, labels, lb, ub)
+    rows = []
+    for label, lo, hi in zip(labels, lb, ub, strict=True):
+        name, axle = split_label(label)
+        tire = found[1] if axle == "rear" else found[0]
+        row = cv_identification(reference, tire, [name], [lo], [hi])[0]
+        rows.append({**row, "cv": label})
+    return rows
 
 
 def comparison(context: dict, result: dict) -> dict:
     """Simulate reference and found tire; ``{runs, signals, tire_curves, cvs, labels, ...}``."""
-    from analysis.validation.compare import (
-        cv_identification,
-        maneuver_errors,
-        signal_nrms,
-        simulate_pair,
-        tire_curve_distance,
-    )
+    from analysis.validation.compare import maneuver_errors, signal_nrms, simulate_pair
 
     base = MFParameterBatch.from_dict(context["base_tire"]["parameters"])
     target = context.get("target_tire")
@@ -64,12 +94,10 @@ def comparison(context: dict, result: dict) -> dict:
     maneuvers = [(name, settings) for name, settings in context["maneuvers"]]
     runs = simulate_pair(reference, found, vehicle, maneuvers)
     signals = signal_nrms(runs)
-    cv_rows = cv_identification(reference, found, context["cv_names"], context["lb"],
-                                context["ub"])  # fmt: skip
     return {
         "reference": reference, "found": found, "labels": labels, "runs": runs,
-        "signals": signals, "tire_curves": tire_curve_distance(reference, found),
-        "cv_identification": cv_rows,
+        "signals": signals, "tire_curves": _tire_curve_rows(reference, found),
+        "cv_identification": _cv_rows(reference, found, context),
         "maneuver_errors": maneuver_errors(result.get("omc_table") or []),
         "vehicle": vehicle,
     }  # fmt: skip

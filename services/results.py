@@ -7,14 +7,25 @@ import numpy as np
 from services.objective import criterion_errors
 
 
-def best_tire_parameters(context: dict, cvs: list[float]) -> dict[str, float]:
-    """MF parameters (SI) of the base tire with the best CVs (``cv_to_mf``, verified)."""
-    from sim.tire.cv_translate import cv_to_mf
+def best_axle_parameters(context: dict, cvs: list[float]) -> dict[str, dict[str, float]]:
+    """MF parameters (SI) of the base tire with the best CVs (``cv_to_mf``, verified):
+    ``{"both": params}``, or ``{"front": ..., "rear": ...}`` for a per-axle design
+    (:mod:`sim.axle_designs`)."""
+    from sim.axle_designs import design_tires
     from sim.tire.parameters import MFParameterBatch
 
     base = MFParameterBatch.from_dict(context["base_tire"]["parameters"])
-    tr = cv_to_mf(np.asarray([cvs], dtype=float), base, context["cv_names"])
-    return {k: float(v[0]) for k, v in tr.params.values.items()}
+    tires, _ok, _why = design_tires(np.asarray([cvs], dtype=float), base, context["cv_names"])
+    pairs = {"both": tires} if isinstance(tires, MFParameterBatch) else dict(
+        zip(("front", "rear"), tires, strict=True))  # fmt: skip
+    return {a: {k: float(v[0]) for k, v in t.values.items()} for a, t in pairs.items()}
+
+
+def best_tire_parameters(context: dict, cvs: list[float]) -> dict[str, float]:
+    """MF parameters (SI) of the best tire: the one on all four wheels, or the front tire
+    of a per-axle design (:func:`best_axle_parameters` gives both)."""
+    by_axle = best_axle_parameters(context, cvs)
+    return by_axle.get("both", by_axle.get("front", {}))
 
 
 def omc_table(objective: dict, omc: list[float | None] | None) -> list[dict]:
@@ -68,17 +79,45 @@ def build_result(
     out["cvs"] = dict(zip(context["cv_names"], best["genome"], strict=True))
     out["omc_table"] = omc_table(objective, best["omc"])
     out["best_individual"] = {"generation": best["generation"], "index": best["index"]}
-    params = best_tire_parameters(context, best["genome"])
     base = context["base_tire"]["parameters"]
-    out["mf_parameters"] = {k: v for k, v in params.items() if base.get(k) != v}
+    by_axle = {a: {k: v for k, v in params.items() if base.get(k) != v}
+               for a, params in best_axle_parameters(context, best["genome"]).items()}  # fmt: skip
+    if "both" in by_axle:
+        out["mf_parameters"] = by_axle["both"]
+    else:  # per-axle design: the front tire as the result's tire, both by axle
+        out["mf_parameters"] = by_axle["front"]
+        out["mf_parameters_by_axle"] = by_axle
     return out
 
 
-def result_tir_text(context: dict, result: dict) -> str:
+def result_axles(result: dict) -> tuple[str, ...]:
+    """``("both",)``, or ``("front", "rear")`` for a per-axle design's result."""
+    return tuple(result["mf_parameters_by_axle"]) if result.get("mf_parameters_by_axle") else (
+        "both",)  # fmt: skip
+
+
+def result_tir_text(context: dict, result: dict, axle: str = "both") -> str:
     """A ``.tir`` file: the base tire's text with the best tire's changed MF parameters
-    (``result["mf_parameters"]``, computed once when the result was built) written in."""
+    (``result["mf_parameters"]``, computed once when the result was built) written in.
+
+    ``axle``: ``"front"`` or ``"rear"`` for a per-axle design's tires (``"both"`` gives
+    the front tire of such a design, as ``mf_parameters`` does).
+
+    Raises
+    ------
+    ValueError
+        ``axle`` names an axle the result has no tire for.
+    """
     from sim.tire.tir_io import format_tir, parse_tir
 
+    by_axle = result.get("mf_parameters_by_axle")
+    if axle == "both":
+        params = result["mf_parameters"]
+    elif by_axle and axle in by_axle:
+        params = by_axle[axle]
+    else:
+        raise ValueError(f"axle: '{axle}' has no tire of its own in this result (its tires: "
+                         f"{', '.join(result_axles(result))})")  # fmt: skip
     base = parse_tir(context["base_tire"]["tir"])
-    changed = {k: v for k, v in result["mf_parameters"].items() if k in base.params}
+    changed = {k: v for k, v in params.items() if k in base.params}
     return format_tir(base, changed)

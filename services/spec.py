@@ -22,6 +22,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 from ga.base import DesignSpace, SettingsError
 from ga.factory import make_optimizer
+from sim.axle_designs import axle_columns, axle_label
 from sim.maneuvers.catalogue import DEFAULT_MANEUVERS, maneuver_settings
 from sim.omc import get_omc, omc_names
 from sim.tire.cv_catalogue import get_cv
@@ -100,11 +101,23 @@ class TargetsFromTire(_Strict):
 
 
 class DesignVariable(_Strict):
-    """A CV varied within ``[lb, ub]`` (catalogue units; default bounds if omitted)."""
+    """A CV varied within ``[lb, ub]`` (catalogue units; default bounds if omitted), on the
+    tire of all four wheels (``axle="both"``) or of one axle only (:mod:`sim.axle_designs`)."""
 
     cv: str = Field(max_length=64)
     lb: float | None = None
     ub: float | None = None
+    axle: Literal["both", "front", "rear"] = Field(
+        "both",
+        description="Which tire the CV belongs to: 'both' (all four wheels) or one axle's. "
+        "A job with any 'front'/'rear' variable mounts a front and a rear tire.",
+    )
+
+    @property
+    def label(self) -> str:
+        """The variable's name in the job's context, results and OMC-free outputs:
+        the CV, or ``"<cv>@front"`` / ``"<cv>@rear"``."""
+        return axle_label(self.cv, self.axle)
 
     @model_validator(mode="after")
     def _bounds(self) -> DesignVariable:
@@ -284,16 +297,19 @@ class JobSpec(_Strict):
             for n in tft.weights or {}:
                 if get_omc(n).name not in chosen:
                     raise ValueError(f"targets_from_tire.weights: '{n}' is not a target OMC")
-        cvs = [d.cv for d in self.design_variables]
-        dup = sorted({n for n in cvs if cvs.count(n) > 1})
-        if dup:
-            raise ValueError(f"design_variables: listed more than once: {', '.join(dup)}")
+        self._check_design_labels()
         self.check_optimizer()
         return self
 
     def _consistent_study(self, names: list[str]) -> JobSpec:
         if self.optimizer.surrogate is not None:
             raise ValueError("optimizer.surrogate: only for kind 'optimize'")
+        for i, d in enumerate(self.design_variables):
+            if d.axle != "both":
+                raise ValueError(
+                    f"design_variables[{i}].axle: per-axle designs are for kind 'optimize' "
+                    f"only (got '{d.axle}', kind {self.kind})"
+                )
         if self.targets is not None or self.targets_from_tire is not None:
             raise ValueError(f"kind '{self.kind}': a study takes no 'targets' or "
                              "'targets_from_tire'")  # fmt: skip
@@ -304,10 +320,7 @@ class JobSpec(_Strict):
                 raise ValueError(
                     f"study.omc: '{n}' needs maneuver '{get_omc(n).maneuver}' in 'maneuvers'"
                 )
-        cvs = [d.cv for d in self.design_variables]
-        dup = sorted({n for n in cvs if cvs.count(n) > 1})
-        if dup:
-            raise ValueError(f"design_variables: listed more than once: {', '.join(dup)}")
+        self._check_design_labels()
         n = self.study.n
         if self.kind == "sensitivity" and n & (n - 1):
             raise ValueError(f"study.n: must be a power of 2 for a sensitivity study (got {n})")
@@ -320,6 +333,17 @@ class JobSpec(_Strict):
                 f"study.n: designs × maneuvers = {cost} exceeds the server's cap of {cap}"
             )
         return self
+
+    def _check_design_labels(self) -> None:
+        labels = self.design_labels()
+        dup = sorted({n for n in labels if labels.count(n) > 1})
+        if dup:
+            raise ValueError(f"design_variables: listed more than once: {', '.join(dup)}")
+        axle_columns(labels)  # a CV on 'both' and on one axle: named
+
+    def design_labels(self) -> list[str]:
+        """The design variables' labels (:attr:`DesignVariable.label`), in order."""
+        return [d.label for d in self.design_variables]
 
     def study_size(self) -> int:
         """Designs a study simulates: ``n (d + 2)`` (sensitivity) or ``n`` (the others)."""
@@ -344,7 +368,7 @@ class JobSpec(_Strict):
 
     def design_space(self) -> DesignSpace:
         return DesignSpace.from_bounds(
-            [d.cv for d in self.design_variables],
+            self.design_labels(),
             [d.lb for d in self.design_variables],
             [d.ub for d in self.design_variables],
         )
@@ -462,7 +486,7 @@ def resolve_spec(spec: JobSpec, lookup: TireLookup) -> dict:
         "vehicle": vehicle.model_dump(mode="json"),
         "maneuvers": [[m.name, dict(m.settings)] for m in spec.maneuvers],
         "omc": spec.target_omc_names(),
-        "cv_names": [d.cv for d in spec.design_variables],
+        "cv_names": spec.design_labels(),
         "lb": [float(d.lb) for d in spec.design_variables],
         "ub": [float(d.ub) for d in spec.design_variables],
         "surrogate": None

@@ -13,10 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sim.axle_designs import TireSet, design_tires, take, tire_count
 from sim.maneuvers.catalogue import DEFAULT_MANEUVERS
 from sim.maneuvers.runner import STATUS_NOT_CALIBRATED, ManeuverSpec, resolve, run_maneuvers
 from sim.omc import extract, get_omc, omc_names
-from sim.tire.cv_translate import cv_to_mf
 from sim.tire.parameters import MFParameterBatch
 from sim.vehicle.parameters import DEFAULT_VEHICLE, VehicleParameters
 
@@ -69,14 +69,12 @@ class Evaluation:
         }
 
 
-def _tires(designs, base_tire, cv_names) -> tuple[MFParameterBatch, np.ndarray, list[str]]:
+def _tires(designs, base_tire, cv_names) -> tuple[TireSet, np.ndarray, list[str]]:
     if isinstance(designs, MFParameterBatch):
         return designs, np.ones(designs.size, dtype=bool), [""] * designs.size
     if base_tire is None:
         raise ValueError("base_tire: required when designs are CV vectors")
-    cvs = np.atleast_2d(np.asarray(designs, dtype=float))
-    tr = cv_to_mf(cvs, base_tire, cv_names)
-    return tr.params, np.asarray(tr.feasible, dtype=bool), list(tr.reasons)
+    return design_tires(designs, base_tire, cv_names)
 
 
 def evaluate(
@@ -107,7 +105,9 @@ def evaluate(
     omc:
         OMC names; default every OMC of the maneuvers.
     cv_names:
-        Column names of CV designs (default: every CV of the base's version).
+        Column labels of CV designs (default: every CV of the base's version): CV names,
+        or ``"<cv>@front"`` / ``"<cv>@rear"`` for a per-axle design (a front and a rear
+        tire per vehicle, :mod:`sim.axle_designs`).
     dt_scale:
         Factor on every maneuver's integration step (1: the converged defaults).
 
@@ -134,7 +134,7 @@ def evaluate(
                 f"({', '.join(run_names)})"
             )
     tires, feasible, why = _tires(designs, base_tire, cv_names)
-    b = tires.size
+    b = tire_count(tires)
     values = np.full((b, len(names)), np.nan)
     missing = np.full((b, len(names)), "", dtype=object)
     status = np.where(feasible, STATUS_OK, STATUS_INFEASIBLE)
@@ -142,7 +142,7 @@ def evaluate(
     missing[~feasible, :] = "infeasible CVs"
     idx = np.flatnonzero(feasible)
     if idx.size:
-        runs = run_maneuvers(tires.take(idx), vehicle, specs, dt_scale=dt_scale, signals="core")
+        runs = run_maneuvers(take(tires, idx), vehicle, specs, dt_scale=dt_scale, signals="core")
         failed = np.zeros(b, dtype=bool)
         for name, run in runs.items():  # loops over maneuvers; arrays over individuals
             cols = [j for j, n in enumerate(names) if get_omc(n).maneuver == name]

@@ -151,7 +151,7 @@ def maneuver_pngs(
 
 def tire_curves_png(
     reference: MFParameterBatch,
-    found: MFParameterBatch,
+    found: MFParameterBatch | tuple[MFParameterBatch, MFParameterBatch],
     labels: Sequence[str] = DEFAULT_LABELS,
     loads: Sequence[float] | None = None,
 ) -> bytes:
@@ -159,13 +159,19 @@ def tire_curves_png(
 
     Line style per tire, colour per load; ``loads`` default to FNOMIN and
     0.5 FNOMIN of the reference tire (the loads of
-    :func:`analysis.validation.compare.tire_curve_distance`).
+    :func:`analysis.validation.compare.tire_curve_distance`). A ``(front, rear)`` pair
+    as ``found`` (a per-axle design) draws both found tires.
     """
     loads = curve_loads(reference) if loads is None else tuple(loads)
-    curves = {labels[0]: pure_curves(reference, loads), labels[1]: pure_curves(found, loads)}
+    curves = {labels[0]: pure_curves(reference, loads)}
+    if isinstance(found, tuple):
+        for axle, tire in zip(("front", "rear"), found, strict=True):
+            curves[f"{labels[1]} ({axle})"] = pure_curves(tire, loads)
+    else:
+        curves[labels[1]] = pure_curves(found, loads)
     fig, axes = _new_figure(1, 3, (13.0, 4.4))
     axes = axes[0]
-    for (label, c), ls in zip(curves.items(), ("-", "--"), strict=True):
+    for (label, c), ls in zip(curves.items(), ("-", "--", ":"), strict=False):
         for j, fz in enumerate(c.loads):
             kw = {"color": f"C{j}", "ls": ls, "lw": 1.4, "label": f"{label}, Fz = {fz:.0f} N"}
             axes[0].plot(np.rad2deg(c.alpha), c.Fy[j], **kw)

@@ -84,7 +84,7 @@ _TIME_CURVES = {"delta_h": "delta_h", "yaw_rate": "r", "ay": "ay", "beta": "beta
 # ---------------------------------------------------------------------------------- simulation
 def simulate_pair(
     reference: MFParameterBatch,
-    found: MFParameterBatch,
+    found: MFParameterBatch | tuple[MFParameterBatch, MFParameterBatch],
     vehicle: VehicleParameters = DEFAULT_VEHICLE,
     maneuvers: Sequence[ManeuverSpec] = DEFAULT_MANEUVERS,
     dt_scale: float = 1.0,
@@ -102,7 +102,8 @@ def simulate_pair(
     Parameters
     ----------
     reference, found:
-        Batches of one tire each.
+        Batches of one tire each; ``found`` may be a ``(front, rear)`` pair of them (a
+        per-axle design: its vehicle runs the front tire on the front axle).
     vehicle:
         The vehicle both tires are mounted on (all four wheels).
     maneuvers:
@@ -115,11 +116,37 @@ def simulate_pair(
     ValueError
         A batch does not hold exactly one tire, or invalid maneuvers.
     """
+    if isinstance(found, tuple):
+        return _simulate_pair_per_axle(reference, found, vehicle, maneuvers, dt_scale)
     for label, tire in (("reference", reference), ("found", found)):
         if tire.size != 1:
             raise ValueError(f"{label}: expected a batch of one tire, got {tire.size}")
     if reference.version == found.version and set(reference.values) == set(found.values):
         pair = MFParameterBatch.concat([reference, found])
+        return run_maneuvers(pair, vehicle, maneuvers, dt_scale=dt_scale, signals="all")
+    ref_runs = run_maneuvers(reference, vehicle, maneuvers, dt_scale=dt_scale, signals="all")
+    found_runs = run_maneuvers(found, vehicle, maneuvers, dt_scale=dt_scale, signals="all")
+    return {name: stack_runs(run, found_runs[name]) for name, run in ref_runs.items()}
+
+
+def _simulate_pair_per_axle(
+    reference: MFParameterBatch,
+    found: tuple[MFParameterBatch, MFParameterBatch],
+    vehicle: VehicleParameters,
+    maneuvers: Sequence[ManeuverSpec],
+    dt_scale: float,
+) -> dict[str, ManeuverRun]:
+    """:func:`simulate_pair` with a per-axle found design: row 1 runs the front tire on the
+    front and the rear tire on the rear axle."""
+    for label, tire in (("reference", reference), ("found front", found[0]),
+                        ("found rear", found[1])):  # fmt: skip
+        if tire.size != 1:
+            raise ValueError(f"{label}: expected a batch of one tire, got {tire.size}")
+    same = all(t.version == reference.version and set(t.values) == set(reference.values)
+               for t in found)  # fmt: skip
+    if same:
+        pair = (MFParameterBatch.concat([reference, found[0]]),
+                MFParameterBatch.concat([reference, found[1]]))  # fmt: skip
         return run_maneuvers(pair, vehicle, maneuvers, dt_scale=dt_scale, signals="all")
     ref_runs = run_maneuvers(reference, vehicle, maneuvers, dt_scale=dt_scale, signals="all")
     found_runs = run_maneuvers(found, vehicle, maneuvers, dt_scale=dt_scale, signals="all")

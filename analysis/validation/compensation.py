@@ -8,9 +8,12 @@ objective maneuver criteria (OMC):
    every criterion the baseline has, weights ``1/n_g`` per maneuver as in
    :mod:`analysis.validation.case`);
 2. the job runs on the modified vehicle with the tire as base tire; the design CVs
-   :data:`COMPENSATION_CVS` vary in a box around the tire's own values
-   (± :data:`BOX_FRACTION` of the catalogue's default bound width, inside the default
-   bounds): a tire *change*, not a new tire;
+   :data:`COMPENSATION_CVS` vary *per axle* (a front and a rear tire, :mod:`sim.axle_designs`)
+   in a box around the tire's own values (± :data:`BOX_FRACTION` of the catalogue's default
+   bound width, inside the physical range): a tire *change*, not a new tire. Per axle,
+   because a change that moves the axle loads moves the balance of the two axles: a tire on
+   all four wheels can answer it only through its load dependence (about 45 % of the error
+   undone, against about 80 % per axle; ADR 0015);
 3. success is measured as the reduction of the modified vehicle's error against the
    baseline: ``1 − Err(found tire) / Err(unchanged tire)`` (both with the job's ranges and
    weights).
@@ -34,18 +37,24 @@ COMPENSATION_CVS: tuple[str, ...] = (
     "camber_stiffness_nom",
 )  # fmt: skip
 
+#: Each axle gets its own tire (ADR 0015).
+COMPENSATION_AXLES: tuple[str, ...] = ("front", "rear")
+
 #: Half-width of the design box around the tire's own CV, as a fraction of the default width.
-BOX_FRACTION = 0.25
+BOX_FRACTION = 0.4
 
 COMPENSATION_OPTIMIZER: dict = {
     "strategy": "cmaes",
-    "settings": {"popsize": 16, "max_generations": 15, "derivative_tol": 0.0,
+    "settings": {"popsize": 16, "max_generations": 200, "derivative_tol": 0.0,
                  "target_error": 0.5},
 }  # fmt: skip
 
 
-def design_box(tire_text: str, names: tuple[str, ...]) -> list[dict]:
-    """``design_variables`` around the tire's CVs: ``[{cv, lb, ub}]`` (catalogue SI units)."""
+def design_box(
+    tire_text: str, names: tuple[str, ...], axles: tuple[str, ...] = ("both",)
+) -> list[dict]:
+    """``design_variables`` around the tire's CVs: ``[{cv, lb, ub, axle}]`` (catalogue SI
+    units), the same box for each of ``axles`` ("both", or "front" and "rear")."""
     tire = parse_tir(tire_text).to_batch()
     own = mf_to_cv(tire, list(names))[0]
     lo, hi = default_bounds(names)
@@ -53,11 +62,11 @@ def design_box(tire_text: str, names: tuple[str, ...]) -> list[dict]:
     for n, v, a, b in zip(names, own, lo, hi, strict=True):
         cv = get_cv(n)
         half = BOX_FRACTION * (b - a)
-        centre = float(np.clip(v, a, b)) if np.isfinite(v) else 0.5 * (a + b)
-        lb = max(centre - half, a, cv.physical_lb)
-        ub = min(centre + half, b, cv.physical_ub)
+        centre = float(v) if np.isfinite(v) else 0.5 * (a + b)
+        lb = max(centre - half, cv.physical_lb)
+        ub = min(centre + half, cv.physical_ub)
         out.append({"cv": n, "lb": lb, "ub": ub})
-    return out
+    return [{**d, "axle": a} for a in axles for d in out]
 
 
 def compensation_spec(
@@ -81,7 +90,7 @@ def compensation_spec(
         "maneuvers": [{"name": m} for m in COMPENSATION_MANEUVERS],
         "targets": [{"omc": n, "value": v, "weight": crit.weights[n]}
                     for n, v in zip(crit.names, crit.values, strict=True)],
-        "design_variables": design_box(tire_text, COMPENSATION_CVS),
+        "design_variables": design_box(tire_text, COMPENSATION_CVS, COMPENSATION_AXLES),
         "optimizer": {"strategy": COMPENSATION_OPTIMIZER["strategy"],
                       "settings": dict(COMPENSATION_OPTIMIZER["settings"])},
         "seed": seed,

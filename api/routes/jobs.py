@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import asyncio
 from collections.abc import AsyncIterator
-from typing import Annotated
+from typing import Annotated, Literal
 
 from fastapi import APIRouter, Depends, Header, HTTPException, Path, Query, Request, Response
 from fastapi.responses import PlainTextResponse
@@ -334,12 +334,25 @@ def get_result_route(job_id: str, user: CurrentUser, s: SessionDep):
         {**UNAUTHORIZED, **NOT_FOUND, **conflict("Not finished or no best individual")}
     ),
 )
-def get_result_tir_route(job_id: str, user: CurrentUser, s: SessionDep):
+def get_result_tir_route(
+    job_id: str,
+    user: CurrentUser,
+    s: SessionDep,
+    axle: Annotated[
+        Literal["both", "front", "rear"],
+        Query(description="A per-axle design's 'front' or 'rear' tire ('both': the tire of "
+              "all four wheels, or the front tire of a per-axle design)"),
+    ] = "both",
+):  # fmt: skip
     """The best tire as a ``.tir`` file built on the base tire's file."""
     job = _finished(s, user, job_id)
     if not job.result.get("cvs"):
         raise HTTPException(409, f"job '{job_id}' has no best individual")
-    text = result_tir_text(job.context, job.result)
+    try:
+        text = result_tir_text(job.context, job.result, axle)
+    except ValueError as exc:
+        raise HTTPException(422, str(exc)) from exc
+    name = job_id if axle == "both" else f"{job_id}_{axle}"
     return PlainTextResponse(
-        text, headers={"Content-Disposition": f'attachment; filename="{job_id}.tir"'}
+        text, headers={"Content-Disposition": f'attachment; filename="{name}.tir"'}
     )

@@ -249,7 +249,7 @@ async function jobPage(id, signal) {
     chart(panels.fy, { title: "F_y(α)", xlabel: "slip angle α [deg]", ylabel: "F_y [N]", series: curve("fy", "alpha_deg", 1) });
     chart(panels.fx, { title: "F_x(κ)", xlabel: "slip ratio κ [-]", ylabel: "F_x [N]", series: curve("fx", "kappa", 1) });
     chart(panels.mz, { title: "M_z(α)", xlabel: "slip angle α [deg]", ylabel: "M_z [N m]", series: curve("mz", "alpha_deg", 1) });
-    const ramp = (key) => names.map((n) => ({ name: n, x: c.ramp_steer[n].ay, y: c.ramp_steer[n][key].map((v) => v * DEG), dash: dash[n] || "none" }));
+    const ramp = (key) => Object.keys(c.ramp_steer).map((n) => ({ name: n, x: c.ramp_steer[n].ay, y: c.ramp_steer[n][key].map((v) => v * DEG), dash: dash[n] || "none" }));
     chart(panels.beta, { title: "β vs a_y", xlabel: "a_y [m/s²]", ylabel: "side-slip β [deg]", series: ramp("beta") });
     chart(panels.dh, { title: "δ_H vs a_y", xlabel: "a_y [m/s²]", ylabel: "steering-wheel angle δ_H [deg]", series: ramp("delta_h") });
   };

@@ -148,13 +148,14 @@ def run_console():
 
 def run_spec_locally(spec, out: Path, database_url: str | None, workers: int | None, quiet: bool):
     """Run ``spec`` to its end (:mod:`services.local_run`) with a progress bar;
-    write ``result.json``, ``result.tir`` and ``convergence.png`` to ``out``; exit ≠ 0
+    write ``result.json``, ``result.tir`` (a per-axle design: the front tire, and
+    ``result_front.tir``, ``result_rear.tir``) and ``convergence.png`` to ``out``; exit ≠ 0
     with a one-line message unless the job COMPLETED."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     from services.convergence_plot import write_convergence_plot
     from services.local_run import create_local_job, run_local_job
-    from services.results import result_tir_text
+    from services.results import result_axles, result_tir_text
     from services.states import JobStatus
 
     out.mkdir(parents=True, exist_ok=True)
@@ -181,6 +182,11 @@ def run_spec_locally(spec, out: Path, database_url: str | None, workers: int | N
     if run.status != JobStatus.COMPLETED:
         fail(f"job {run.status}: {run.message or 'no result'}")
     (out / "result.tir").write_text(result_tir_text(run.context, run.result), encoding="utf-8")
+    for axle in result_axles(run.result):  # a per-axle design: each axle's tire as well
+        if axle != "both":
+            (out / f"result_{axle}.tir").write_text(
+                result_tir_text(run.context, run.result, axle), encoding="utf-8"
+            )
     write_convergence_plot(run.generations, out / "convergence.png", spec.name or "")
     return run
 

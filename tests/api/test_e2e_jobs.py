@@ -438,3 +438,42 @@ def test_sigkill_mid_job_resumes_to_the_uninterrupted_result(server, keys, base_
             ref_i["status"],
         ), (i, ref_i)
     _check_log(log, inds)
+
+
+# --------------------------------------------------------------------------- per-axle design
+def test_per_axle_job_over_http(alice, base_tire):
+    """A job whose cornering stiffness differs front and rear (``axle``, ADR 0015): the result
+    holds both tires; ``result.tir?axle=rear`` is the rear tire (its CVs read back as the
+    result's ``@rear`` values) and ``?axle=front`` the front one; an unknown axle is a 422
+    naming ``axle``; the report compares the car with both found tires and reads each CV off
+    its axle's tire; the curves endpoint shows the front and the rear tire."""
+    spec = small_spec(base_tire["id"], generations=2, name="per axle")
+    spec["design_variables"] = [{"cv": "ky_nom", "axle": "front"},
+                                {"cv": "ky_nom", "axle": "rear"}, {"cv": "mu_y_nom"}]  # fmt: skip
+    job_id = submit(alice, spec)
+    assert wait_for_job(alice, job_id)["status"] == "COMPLETED"
+    result = alice.get(f"/v1/jobs/{job_id}/result").json()
+    assert list(result["cvs"]) == ["ky_nom@front", "ky_nom@rear", "mu_y_nom"]
+    assert set(result["mf_parameters_by_axle"]) == {"front", "rear"}
+    for axle in ("front", "rear"):
+        r = alice.get(f"/v1/jobs/{job_id}/result.tir", params={"axle": axle})
+        assert r.status_code == 200, r.text
+        got = mf_to_cv(parse_tir(r.text).to_batch(), ["ky_nom", "mu_y_nom"])[0]
+        assert _rel(float(got[0]), result["cvs"][f"ky_nom@{axle}"]) < 1e-6, axle
+        assert _rel(float(got[1]), result["cvs"]["mu_y_nom"]) < 1e-6, axle
+    r = alice.get(f"/v1/jobs/{job_id}/result.tir", params={"axle": "middle"})
+    assert r.status_code == 422 and "axle" in r.text, r.text
+    data = alice.get(f"/v1/jobs/{job_id}/report.json").json()
+    rows = {row["cv"]: row for row in data["cv_identification"]}
+    assert set(rows) == set(result["cvs"])
+    for label, value in result["cvs"].items():
+        assert _rel(rows[label]["found"], value) < 1e-6, label
+    assert any(k.endswith("(rear)") for k in data["tire_curve_nrms"]), data["tire_curve_nrms"]
+    curves = alice.get(f"/v1/jobs/{job_id}/curves").json()
+    assert {"best front", "best rear"} <= set(curves["tires"]) and "best" in curves["ramp_steer"]
+
+
+def test_a_one_tire_result_has_no_rear_tire(alice, small_job):
+    """``result.tir?axle=rear`` of a job without per-axle variables: 422 naming the axle."""
+    r = alice.get(f"/v1/jobs/{small_job['id']}/result.tir", params={"axle": "rear"})
+    assert r.status_code == 422 and "'rear' has no tire of its own" in r.json()["detail"], r.text

@@ -13,6 +13,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from analysis.report.html import REPORT_SECTIONS
@@ -223,9 +224,21 @@ def test_compensation_reduces_the_error(compensation):
     assert [s for s in doc.sections if s in REPORT_SECTIONS] == list(REPORT_SECTIONS)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 7 open: one tire on all four wheels undoes "
-                   "about half of a rear-mass change; see docs/adr/0009-validation.md")  # fmt: skip
 def test_compensation_cuts_the_error_by_80_percent(compensation):
     """The issue's must-show: the compensation cuts the modified vehicle's error against the
-    baseline by ≥ 80 %."""
-    assert compensation["result"]["compensation"]["error_reduction"] >= 0.8
+    baseline by ≥ 80 %. It changes the front and the rear tire (ADR 0015): the result has
+    both tires' parameters and a ``.tir`` file per axle, each carrying its axle's CVs."""
+    from sim.tire.cv_translate import mf_to_cv
+    from sim.tire.tir_io import read_tir
+
+    r = compensation["result"]
+    assert r["compensation"]["error_reduction"] >= 0.8, r["compensation"]
+    assert set(r["mf_parameters_by_axle"]) == {"front", "rear"}
+    assert r["mf_parameters"] == r["mf_parameters_by_axle"]["front"]
+    for axle in ("front", "rear"):
+        labels = [k for k in r["cvs"] if k.endswith(f"@{axle}")]
+        assert labels, r["cvs"]
+        tire = read_tir(compensation["out"] / f"result_{axle}.tir").to_batch()
+        got = mf_to_cv(tire, [k.split("@")[0] for k in labels])[0]
+        want = [r["cvs"][k] for k in labels]
+        np.testing.assert_allclose(got, want, rtol=1e-6, err_msg=axle)

@@ -55,6 +55,20 @@ def test_valid_spec_fills_catalogue_bounds_and_objective():
         ({"design_variables": [{"cv": "no_such_cv"}]}, "no_such_cv"),
         ({"design_variables": [{"cv": "ky_nom", "lb": 2e5, "ub": 1e5}]}, "lb must be < ub"),
         ({"design_variables": [{"cv": "ky_nom"}, {"cv": "ky_nom"}]}, "more than once"),
+        (
+            {
+                "design_variables": [
+                    {"cv": "ky_nom", "axle": "rear"},
+                    {"cv": "ky_nom", "axle": "rear"},
+                ]
+            },
+            "ky_nom@rear",
+        ),
+        (
+            {"design_variables": [{"cv": "ky_nom"}, {"cv": "ky_nom", "axle": "front"}]},
+            "CV 'ky_nom' given twice for the front axle",
+        ),
+        ({"design_variables": [{"cv": "ky_nom", "axle": "middle"}]}, "design_variables.0.axle"),
         ({"targets": [{"omc": "no_such_omc", "value": 1.0}]}, "no_such_omc"),
         ({"targets": [{"omc": "dbeta_day", "value": 1.0, "weight": -1}]}, "weight"),
         ({"targets": [{"omc": "dbeta_day", "value": 1.0, "weight": 0}]}, "at least one weight"),
@@ -85,6 +99,19 @@ def test_valid_spec_fills_catalogue_bounds_and_objective():
 def test_bad_specs_name_the_problem(change, expect):
     """Each malformed spec is rejected and the message names the field or value."""
     assert expect in _message(_spec(**change))
+
+
+def test_per_axle_design_variables_are_labelled_in_the_context():
+    """``axle`` front/rear gives the labels ``<cv>@front``/``<cv>@rear`` in the design space
+    and the frozen context (what workers translate, :mod:`sim.axle_designs`); ``both`` (the
+    default) keeps the plain name. A study refuses per-axle variables, naming the field."""
+    dvs = [{"cv": "ky_nom", "axle": "front"}, {"cv": "ky_nom", "axle": "rear"}, {"cv": "mu_y_nom"}]
+    spec = JobSpec.model_validate(_spec(design_variables=dvs))
+    labels = ["ky_nom@front", "ky_nom@rear", "mu_y_nom"]
+    assert spec.design_labels() == labels and list(spec.design_space().names) == labels
+    assert resolve_spec(spec, lambda _id: None)["cv_names"] == labels
+    study = _spec(kind="sensitivity", targets=None, study={"n": 8}, design_variables=dvs)
+    assert "design_variables[0].axle: per-axle designs are for kind 'optimize'" in _message(study)
 
 
 def test_nan_and_infinity_are_rejected():

@@ -4,12 +4,14 @@ from .best_out import BestOut
 from .cv_entry import CVEntry
 from .cv_value import CVValue
 from .design_variable import DesignVariable
+from .design_variable_axle import DesignVariableAxle
 from .error_message import ErrorMessage
 from .event_out import EventOut
 from .event_out_payload import EventOutPayload
 from .gate_spec import GateSpec
 from .generation_out import GenerationOut
 from .generation_out_surrogate_type_0 import GenerationOutSurrogateType0
+from .get_result_tir_axle import GetResultTirAxle
 from .health_status import HealthStatus
 from .http_validation_error import HTTPValidationError
 from .individual_out import IndividualOut
@@ -40,6 +42,10 @@ from .result_out_analysis_type_0 import ResultOutAnalysisType0
 from .result_out_best_individual_type_0 import ResultOutBestIndividualType0
 from .result_out_cvs import ResultOutCvs
 from .result_out_mf_parameters import ResultOutMfParameters
+from .result_out_mf_parameters_by_axle_type_0 import ResultOutMfParametersByAxleType0
+from .result_out_mf_parameters_by_axle_type_0_additional_property import (
+    ResultOutMfParametersByAxleType0AdditionalProperty,
+)
 from .result_out_surrogate_type_0 import ResultOutSurrogateType0
 from .setting_entry import SettingEntry
 from .simulation_out import SimulationOut
@@ -66,12 +72,14 @@ __all__ = (
     "CVEntry",
     "CVValue",
     "DesignVariable",
+    "DesignVariableAxle",
     "ErrorMessage",
     "EventOut",
     "EventOutPayload",
     "GateSpec",
     "GenerationOut",
     "GenerationOutSurrogateType0",
+    "GetResultTirAxle",
     "HealthStatus",
     "HTTPValidationError",
     "IndividualOut",
@@ -102,6 +110,8 @@ __all__ = (
     "ResultOutBestIndividualType0",
     "ResultOutCvs",
     "ResultOutMfParameters",
+    "ResultOutMfParametersByAxleType0",
+    "ResultOutMfParametersByAxleType0AdditionalProperty",
     "ResultOutSurrogateType0",
     "SettingEntry",
     "SimulationOut",

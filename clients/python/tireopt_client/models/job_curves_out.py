@@ -20,7 +20,7 @@ class JobCurvesOut:
     Attributes:
         individual_id (int | None): The best individual the curves are of
         ramp_steer (JobCurvesOutRampSteer):
-        tires (JobCurvesOutTires): base, target (if any), best (if any)
+        tires (JobCurvesOutTires): base, target (if any), best (if any; a per-axle design: 'best front' and 'best rear')
     """
 
     individual_id: int | None

@@ -15,7 +15,7 @@ T = TypeVar("T", bound="JobCurvesOutTires")
 
 @_attrs_define
 class JobCurvesOutTires:
-    """base, target (if any), best (if any)"""
+    """base, target (if any), best (if any; a per-axle design: 'best front' and 'best rear')"""
 
     additional_properties: dict[str, TireCurvesOut] = _attrs_field(init=False, factory=dict)
 

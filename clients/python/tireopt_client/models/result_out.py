@@ -14,6 +14,7 @@ if TYPE_CHECKING:
     from ..models.result_out_best_individual_type_0 import ResultOutBestIndividualType0
     from ..models.result_out_cvs import ResultOutCvs
     from ..models.result_out_mf_parameters import ResultOutMfParameters
+    from ..models.result_out_mf_parameters_by_axle_type_0 import ResultOutMfParametersByAxleType0
     from ..models.result_out_surrogate_type_0 import ResultOutSurrogateType0
 
 
@@ -29,13 +30,15 @@ class ResultOut:
         cvs (ResultOutCvs):
         evaluations (int):
         generations (int):
-        mf_parameters (ResultOutMfParameters): MF parameters changed from the base
+        mf_parameters (ResultOutMfParameters): MF parameters changed from the base (a per-axle design: the front tire's)
         omc_table (list[OMCRow]):
         status (str):
         stop_reason (None | str):
         wall_s (float):
         analysis (None | ResultOutAnalysisType0 | Unset): A study's analysis (Sobol indices, or correlation matrices)
         kind (str | Unset): Job kind: optimize, sensitivity, correlation or metamodel Default: 'optimize'.
+        mf_parameters_by_axle (None | ResultOutMfParametersByAxleType0 | Unset): Per-axle designs only: the changed MF
+            parameters of the 'front' and the 'rear' tire
         surrogate (None | ResultOutSurrogateType0 | Unset): Surrogate-assisted jobs: OMC split, gate figures, simulation
             counts, per-generation checks, and the best design's actual and meta-model error
     """
@@ -52,12 +55,14 @@ class ResultOut:
     wall_s: float
     analysis: None | ResultOutAnalysisType0 | Unset = UNSET
     kind: str | Unset = "optimize"
+    mf_parameters_by_axle: None | ResultOutMfParametersByAxleType0 | Unset = UNSET
     surrogate: None | ResultOutSurrogateType0 | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         from ..models.result_out_analysis_type_0 import ResultOutAnalysisType0  # noqa: PLC0415
         from ..models.result_out_best_individual_type_0 import ResultOutBestIndividualType0  # noqa: PLC0415
+        from ..models.result_out_mf_parameters_by_axle_type_0 import ResultOutMfParametersByAxleType0  # noqa: PLC0415
         from ..models.result_out_surrogate_type_0 import ResultOutSurrogateType0  # noqa: PLC0415
 
         best_error: float | None
@@ -99,6 +104,14 @@ class ResultOut:
 
         kind = self.kind
 
+        mf_parameters_by_axle: dict[str, Any] | None | Unset
+        if isinstance(self.mf_parameters_by_axle, Unset):
+            mf_parameters_by_axle = UNSET
+        elif isinstance(self.mf_parameters_by_axle, ResultOutMfParametersByAxleType0):
+            mf_parameters_by_axle = self.mf_parameters_by_axle.to_dict()
+        else:
+            mf_parameters_by_axle = self.mf_parameters_by_axle
+
         surrogate: dict[str, Any] | None | Unset
         if isinstance(self.surrogate, Unset):
             surrogate = UNSET
@@ -127,6 +140,8 @@ class ResultOut:
             field_dict["analysis"] = analysis
         if kind is not UNSET:
             field_dict["kind"] = kind
+        if mf_parameters_by_axle is not UNSET:
+            field_dict["mf_parameters_by_axle"] = mf_parameters_by_axle
         if surrogate is not UNSET:
             field_dict["surrogate"] = surrogate
 
@@ -139,6 +154,7 @@ class ResultOut:
         from ..models.result_out_best_individual_type_0 import ResultOutBestIndividualType0  # noqa: PLC0415
         from ..models.result_out_cvs import ResultOutCvs  # noqa: PLC0415
         from ..models.result_out_mf_parameters import ResultOutMfParameters  # noqa: PLC0415
+        from ..models.result_out_mf_parameters_by_axle_type_0 import ResultOutMfParametersByAxleType0  # noqa: PLC0415
         from ..models.result_out_surrogate_type_0 import ResultOutSurrogateType0  # noqa: PLC0415
 
         d = dict(src_dict)
@@ -210,6 +226,23 @@ class ResultOut:
 
         kind = d.pop("kind", UNSET)
 
+        def _parse_mf_parameters_by_axle(data: object) -> None | ResultOutMfParametersByAxleType0 | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                mf_parameters_by_axle_type_0 = ResultOutMfParametersByAxleType0.from_dict(data)
+
+                return mf_parameters_by_axle_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | ResultOutMfParametersByAxleType0 | Unset, data)
+
+        mf_parameters_by_axle = _parse_mf_parameters_by_axle(d.pop("mf_parameters_by_axle", UNSET))
+
         def _parse_surrogate(data: object) -> None | ResultOutSurrogateType0 | Unset:
             if data is None:
                 return data
@@ -240,6 +273,7 @@ class ResultOut:
             wall_s=wall_s,
             analysis=analysis,
             kind=kind,
+            mf_parameters_by_axle=mf_parameters_by_axle,
             surrogate=surrogate,
         )
 

@@ -11,7 +11,7 @@ T = TypeVar("T", bound="ResultOutMfParameters")
 
 @_attrs_define
 class ResultOutMfParameters:
-    """MF parameters changed from the base"""
+    """MF parameters changed from the base (a per-axle design: the front tire's)"""
 
     additional_properties: dict[str, float] = _attrs_field(init=False, factory=dict)
 

@@ -7,19 +7,33 @@ import httpx
 from ... import errors
 from ...client import AuthenticatedClient, Client
 from ...models.error_message import ErrorMessage
+from ...models.get_result_tir_axle import GetResultTirAxle
 from ...models.http_validation_error import HTTPValidationError
-from ...types import Response
+from ...types import UNSET, Response, Unset
 
 
 def _get_kwargs(
     job_id: str,
+    *,
+    axle: GetResultTirAxle | Unset = GetResultTirAxle.BOTH,
 ) -> dict[str, Any]:
+
+    params: dict[str, Any] = {}
+
+    json_axle: str | Unset = UNSET
+    if not isinstance(axle, Unset):
+        json_axle = axle.value
+
+    params["axle"] = json_axle
+
+    params = {k: v for k, v in params.items() if v is not UNSET and v is not None}
 
     _kwargs: dict[str, Any] = {
         "method": "get",
         "url": "/v1/jobs/{job_id}/result.tir".format(
             job_id=quote(str(job_id), safe=""),
         ),
+        "params": params,
     }
 
     return _kwargs
@@ -73,6 +87,7 @@ def sync_detailed(
     job_id: str,
     *,
     client: AuthenticatedClient,
+    axle: GetResultTirAxle | Unset = GetResultTirAxle.BOTH,
 ) -> Response[ErrorMessage | HTTPValidationError | str]:
     """Get result tir
 
@@ -80,6 +95,9 @@ def sync_detailed(
 
     Args:
         job_id (str):
+        axle (GetResultTirAxle | Unset): A per-axle design's 'front' or 'rear' tire ('both': the
+            tire of all four wheels, or the front tire of a per-axle design) Default:
+            GetResultTirAxle.BOTH.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -91,6 +109,7 @@ def sync_detailed(
 
     kwargs = _get_kwargs(
         job_id=job_id,
+        axle=axle,
     )
 
     response = client.get_httpx_client().request(
@@ -104,6 +123,7 @@ def sync(
     job_id: str,
     *,
     client: AuthenticatedClient,
+    axle: GetResultTirAxle | Unset = GetResultTirAxle.BOTH,
 ) -> ErrorMessage | HTTPValidationError | str | None:
     """Get result tir
 
@@ -111,6 +131,9 @@ def sync(
 
     Args:
         job_id (str):
+        axle (GetResultTirAxle | Unset): A per-axle design's 'front' or 'rear' tire ('both': the
+            tire of all four wheels, or the front tire of a per-axle design) Default:
+            GetResultTirAxle.BOTH.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -123,6 +146,7 @@ def sync(
     return sync_detailed(
         job_id=job_id,
         client=client,
+        axle=axle,
     ).parsed
 
 
@@ -130,6 +154,7 @@ async def asyncio_detailed(
     job_id: str,
     *,
     client: AuthenticatedClient,
+    axle: GetResultTirAxle | Unset = GetResultTirAxle.BOTH,
 ) -> Response[ErrorMessage | HTTPValidationError | str]:
     """Get result tir
 
@@ -137,6 +162,9 @@ async def asyncio_detailed(
 
     Args:
         job_id (str):
+        axle (GetResultTirAxle | Unset): A per-axle design's 'front' or 'rear' tire ('both': the
+            tire of all four wheels, or the front tire of a per-axle design) Default:
+            GetResultTirAxle.BOTH.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -148,6 +176,7 @@ async def asyncio_detailed(
 
     kwargs = _get_kwargs(
         job_id=job_id,
+        axle=axle,
     )
 
     response = await client.get_async_httpx_client().request(**kwargs)
@@ -159,6 +188,7 @@ async def asyncio(
     job_id: str,
     *,
     client: AuthenticatedClient,
+    axle: GetResultTirAxle | Unset = GetResultTirAxle.BOTH,
 ) -> ErrorMessage | HTTPValidationError | str | None:
     """Get result tir
 
@@ -166,6 +196,9 @@ async def asyncio(
 
     Args:
         job_id (str):
+        axle (GetResultTirAxle | Unset): A per-axle design's 'front' or 'rear' tire ('both': the
+            tire of all four wheels, or the front tire of a per-axle design) Default:
+            GetResultTirAxle.BOTH.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -179,5 +212,6 @@ async def asyncio(
         await asyncio_detailed(
             job_id=job_id,
             client=client,
+            axle=axle,
         )
     ).parsed
