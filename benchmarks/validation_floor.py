@@ -33,6 +33,7 @@ load change, slip shape, slip-angle decay; 60 CVs)::
                                       Err   ramp  sine  step  freq brake
     real                              0.00   (the bookkeeping's check)
     clone (60 CVs)                    5.31   0.81  1.39  1.35  0.53  1.23
+    clone (61 CVs, + fx_peak_asym_load) 5.62 0.81  1.40  1.37  0.54  1.50
     clone, before the S_Vyk CVs (56) 16.75   3.70  2.50  3.64  2.50  4.42
     clone + RVY                       4.71   1.22  1.03  0.56  0.53  1.37
     + RVY + aligning (Q*Z, SSZ)       4.23   0.79  1.38  1.21  0.16  0.70
@@ -53,6 +54,17 @@ G_yκ's asymmetry (RHY1) besides S_Vyκ; the generic base has none, so its S_Vy�
 amplified by the slip-angle decay, into straight braking. RVY5, the slip shape beyond the two
 slips the CVs fix, stays the base's: it moves the floor by 0.6 % at most. What is left (about
 5 %) is spread over the groups: no other single group explains more than about 1 %.
+
+MF 5.2 sample (``--tire ../shared/tires/MagicFormula52_Paramerters.tir``, 2026-12-14)::
+
+                                      Err   ramp  sine  step  freq brake
+    clone (52 CVs, before fx_peak_asym_load) 15.13   3.26  0.52  2.64  0.45  8.27
+    clone + P*X                        6.61   2.34  0.42  1.57  0.27  2.02
+    clone (53 CVs)                     7.02   2.39  0.41  1.59  0.16  2.48
+    clone + RHX1 (G_xα's shift)        5.05   1.25  0.39  0.49  0.74  2.17
+
+The sample's PVX2 (the load change of the F_x peak asymmetry) was the braking part; the CV
+``fx_peak_asym_load`` carries it now (ADR 0009, addendum 3).
 
 Run: ``.venv/bin/python benchmarks/validation_floor.py [--tire FILE.tir] [--n 64]``.
 """
