@@ -33,7 +33,7 @@ import numpy as np
 from sqlalchemy import func, insert, or_, select, update
 from sqlalchemy.orm import Session
 
-from ga.base import SettingsError
+from ga.base import Optimizer, SettingsError
 from ga.factory import make_optimizer, needs_objective, optimizer_from_json
 from services.config import Settings
 from services.coordinator import surrogate as sg
@@ -97,6 +97,10 @@ class Coordinator:
         self.id = f"coordinator-{uuid.uuid4().hex[:12]}"
         self._stop = threading.Event()
         self.models = sg.ModelCache()  #: meta-models of surrogate-assisted jobs
+        #: job id -> (the optimizer state text it stored last, that optimizer): the next tell
+        #: reuses the live object when the stored generation still holds that exact text
+        #: (CMA-ES restores by replaying its whole history: O(generations) per restore).
+        self._live: dict[str, tuple[str, Optimizer]] = {}
 
     # ------------------------------------------------------------------ life cycle
     def start(self) -> None:
@@ -266,6 +270,7 @@ class Coordinator:
             else:
                 x, phase = opt.ask(), None
             state = opt.to_json()
+            self._live[job_id] = (state, opt)
         with self.db.transaction() as s:
             job = s.get(Job, job_id, with_for_update=True)
             if job.status != JobStatus.QUEUED:  # cancelled meanwhile, or another coordinator
@@ -315,6 +320,7 @@ class Coordinator:
 
     def _cancel(self, job_id: str) -> None:
         """CANCELLING → CANCELLED at once; results still in flight are dropped on arrival."""
+        self._live.pop(job_id, None)
         with self.db.transaction() as s:
             job = s.get(Job, job_id, with_for_update=True)
             if job.status != JobStatus.CANCELLING:
@@ -326,6 +332,7 @@ class Coordinator:
         log.info("job %s cancelled", job_id)
 
     def _fail(self, job_id: str, message: str) -> None:
+        self._live.pop(job_id, None)
         with self.db.transaction() as s:
             job = s.get(Job, job_id, with_for_update=True)
             if job.status not in ACTIVE_JOB:
@@ -444,9 +451,10 @@ class Coordinator:
               events: list, best_error: float | None = None) -> dict:  # fmt: skip
         """Tell the optimizer generation ``gen``'s errors; store the next generation or the
         result. ``best_error``: the generation's best simulated error (default min ``err``)."""
-        opt = optimizer_from_json(gen.optimizer_state)
+        opt = self._restore(job.id, gen.optimizer_state)
         # the wall-clock criterion (max_wall_s) counts the job's time, evaluations included
         opt._elapsed = (utcnow() - (job.started_at or job.created_at)).total_seconds()
+        opt._t0 = time.perf_counter()
         opt.tell(fitness=err, omc=omc)
         rec = opt.history[-1] if getattr(opt, "history", None) else None
         summary = self._close_generation(
@@ -463,8 +471,20 @@ class Coordinator:
         else:
             x = opt.ask()
             phase = None if job.context.get("surrogate") is None else sg.first_phase(job.context)
-            self._insert_generation(s, job, gen.number + 1, x, opt.to_json(), phase)
+            state = opt.to_json()
+            self._insert_generation(s, job, gen.number + 1, x, state, phase)
+            self._live[job.id] = (state, opt)
         return summary
+
+    def _restore(self, job_id: str, state: str) -> Optimizer:
+        """The optimizer of a stored generation: the live object if it wrote exactly
+        ``state`` (so restoring it would give the same, ADR 0006's exact resume), else
+        restored from the text. Taken out of the cache: a failed tell cannot leave a told
+        object behind."""
+        hit = self._live.pop(job_id, None)
+        if hit is not None and hit[0] == state:
+            return hit[1]
+        return optimizer_from_json(state)
 
     @staticmethod
     def _close_generation(
@@ -493,9 +513,11 @@ class Coordinator:
         best = float(np.min(err))
         summary = self._close_generation(job, gen, err, best, None, best)
         events.append(("generation", summary))
-        opt = optimizer_from_json(gen.optimizer_state)
+        opt = self._restore(job.id, gen.optimizer_state)
         x = opt.ask()
-        self._insert_generation(s, job, 1, x, opt.to_json(), sg.first_phase(job.context))
+        state = opt.to_json()
+        self._insert_generation(s, job, 1, x, state, sg.first_phase(job.context))
+        self._live[job.id] = (state, opt)
         return summary
 
     def _tell_checked(self, s: Session, job: Job, gen: Generation, rows: list,

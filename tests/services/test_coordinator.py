@@ -54,7 +54,8 @@ def library_run(data: dict):
     names = [n for n, k in zip(ctx["omc"], keep, strict=True) if k]
     objective = Objective.create(target.omc[0][keep], names=names)
     base = MFParameterBatch.from_dict(ctx["base_tire"]["parameters"])
-    opt = make_optimizer("ga", spec.design_space(), objective, spec.optimizer.settings, spec.seed)
+    opt = make_optimizer(spec.optimizer.strategy, spec.design_space(), objective,
+                         spec.optimizer.settings, spec.seed)  # fmt: skip
     while not opt.done:
         x = opt.ask()
         ev = evaluate(x, base, vehicle, maneuvers, names, cv_names=ctx["cv_names"])
@@ -125,6 +126,39 @@ def test_job_reproduces_the_library_run(service, executor, reference):
     assert [e.payload["status"] for e in events if e.kind == "status"] == [
         "QUEUED", "RUNNING", "COMPLETED",
     ]  # fmt: skip
+
+
+def test_the_live_optimizer_is_reused_between_generations(service, executor, monkeypatch):
+    """An undisturbed CMA-ES job never restores its optimizer from the stored text (a restore
+    replays the whole history: quadratic in the generations), and still ends with the
+    library run's best individual; a new coordinator taking over mid-job restores once."""
+    import services.coordinator.loop as loop
+
+    db, settings = service
+    data = {**SPEC, "optimizer": {"strategy": "cmaes",
+                                  "settings": {"popsize": 6, "max_generations": 5}}}  # fmt: skip
+    restores: list[int] = []
+    real = loop.optimizer_from_json
+    monkeypatch.setattr(loop, "optimizer_from_json", lambda t: restores.append(1) or real(t))
+    job_id = _submit(db, settings, data)
+    assert Coordinator(db, executor, settings).run_until_finished(job_id) == JobStatus.COMPLETED
+    assert restores == []
+    _assert_same_result(_job(db, job_id).result, library_run(data))
+    # a second coordinator mid-job: its cache is empty, so it restores from the database
+    job2 = _submit(db, settings, data)
+    first = Coordinator(db, executor, settings)
+    first.start()
+    for _ in range(5000):  # until generation 2 is stored (generations 0 and 1 told)
+        first.run_once()
+        with db.transaction() as s:
+            if s.scalar(select(func.count()).select_from(Generation)
+                        .where(Generation.job_id == job2)) >= 3:  # fmt: skip
+                break
+        executor.wait(0.02)
+    first.release()
+    assert Coordinator(db, executor, settings).run_until_finished(job2) == JobStatus.COMPLETED
+    assert restores == [1]
+    assert _job(db, job2).result["best_error"] == _job(db, job_id).result["best_error"]
 
 
 def test_crash_mid_generation_resumes_to_the_same_result(service, reference):
