@@ -70,7 +70,9 @@ meta-model. Re-measured 2026-12-14 after the coordinator stopped restoring CMA-E
 every generation (it keeps the live optimizer; ADR 0015's consequences), the same result::
 
     local  MF 6.1 s.  334.9  6648  277    20.2  0.994  0.489 (sine)    0.011     yes     fitness
-    celery MF 6.1 s.  283.6  6648  277    24.0  0.994  0.489 (sine)    0.011     yes     fitness Run separately with ``tireopt validate``: the MF 6.2 sample (the same
+    celery MF 6.1 s.  283.6  6648  277    24.0  0.994  0.489 (sine)    0.011     yes     fitness
+
+Run separately with ``tireopt validate``: the MF 6.2 sample (the same
 coefficients) gives the same numbers; the MF 5.2 sample fails (13.2 % at the 540 s wall stop;
 ADR 0009); the 335/65 R22.5 truck tire (F_z0 = 16.9 kN, R_0 = 0.50 m) does not fit the
 passenger car and was not run.
