@@ -294,3 +294,23 @@ def test_an_abandoned_partial_row_stays_abandoned(service, executor):
     assert all(r.error is None for r in rows if r.status == IndividualStatus.MODELED)
     for r in lost:
         assert sum(e.kind == "individual" and e.payload["id"] == r.id for e in events) == 1
+
+
+def test_a_per_axle_surrogate_job_takes_the_library_decisions(service, executor):
+    """Per-axle variables (ADR 0015) in a surrogate-assisted job: the labels go through the
+    DoE, the meta-model, the ranking and the checks like any CV, and the service takes the
+    library's decisions for the same per-axle spec; the result holds both tires."""
+    import copy
+
+    db, settings = service
+    data = copy.deepcopy(SPEC)
+    ky, *rest = data["design_variables"]
+    data["design_variables"] = [{**ky, "axle": "front"}, {**ky, "axle": "rear"}, *rest]
+    reference = library_run(data)
+    job_id = _submit(db, settings, data)
+    status = Coordinator(db, executor, settings).run_until_finished(job_id, timeout_s=300)
+    job, _rows, gens, _events = _load(db, job_id)
+    assert status == JobStatus.COMPLETED, job.error_message
+    assert_matches_library(job, gens, reference)
+    assert list(job.result["cvs"])[:2] == ["ky_nom@front", "ky_nom@rear"]
+    assert set(job.result["mf_parameters_by_axle"]) == {"front", "rear"}
