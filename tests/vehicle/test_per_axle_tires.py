@@ -47,10 +47,16 @@ def test_each_axle_tire_carries_its_own_cvs():
     assert ok.all() and why == [""]
     np.testing.assert_allclose(mf_to_cv(front, NAMES)[0], [OWN[0] * 0.9, OWN[1] * 0.8], rtol=1e-9)
     np.testing.assert_allclose(mf_to_cv(rear, NAMES)[0], [OWN[0] * 1.1, OWN[1] * 0.8], rtol=1e-9)
-    (front, rear), ok, _ = design_tires(x[:, :2], TIRE, ["ky_nom@front", "sigma_y_nom@rear"])
+    x2 = np.array([[OWN[0] * 0.9, OWN[1] * 0.8]])
+    (front, rear), ok, _ = design_tires(x2, TIRE, ["ky_nom@front", "sigma_y_nom@rear"])
     assert ok.all()
     np.testing.assert_allclose(mf_to_cv(front, NAMES)[0], [OWN[0] * 0.9, OWN[1]], rtol=1e-9)
-    np.testing.assert_allclose(mf_to_cv(rear, NAMES)[0], [OWN[0], OWN[0] * 1.1], rtol=1e-9)
+    np.testing.assert_allclose(mf_to_cv(rear, NAMES)[0], [OWN[0], OWN[1] * 0.8], rtol=1e-9)
+    # one axle only: the other axle's tire is the base tire
+    (front, rear), ok, _ = design_tires(x[:, 1:2], TIRE, ["ky_nom@rear"])
+    assert ok.all()
+    np.testing.assert_allclose(mf_to_cv(front, NAMES)[0], OWN, rtol=1e-12)
+    np.testing.assert_allclose(mf_to_cv(rear, NAMES)[0], [OWN[0] * 1.1, OWN[1]], rtol=1e-9)
 
 
 def test_an_unrealisable_axle_value_is_infeasible_and_named():
