@@ -21,6 +21,7 @@ import time
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
+from typing import Self
 
 import numpy as np
 
@@ -253,6 +254,55 @@ class Optimizer(ABC):
     # helpers for subclasses
     _elapsed: float = 0.0  #: wall-clock seconds of earlier sessions (restored from the state)
     _t0: float = 0.0  #: ``time.perf_counter()`` at construction or restore
+
+    def _setup_state(self) -> dict:
+        """What every strategy's state starts with: format version, space, objective,
+        settings and seed (what :meth:`_restored` rebuilds the optimizer from)."""
+        return {
+            "version": 1,
+            "space": self.space.to_dict(),
+            "objective": None if self.objective is None else self.objective.to_dict(),
+            "settings": self.settings.model_dump(),
+            "seed": self.seed,
+        }
+
+    def _progress_state(self, best: bool = True) -> dict:
+        """The run's bookkeeping in a state: generation, evaluations, history, stop reason,
+        clock, and (``best``: strategies that keep it with :meth:`_keep_best`) the best
+        design so far."""
+        from ga.stopping import json_floats
+
+        out = {"generation": self.generation, "evaluations": self.evaluations}
+        if best:
+            out.update(best_x=json_floats(self.best_x),
+                       best_error=None if self.best_x is None else self.best_error,
+                       best_omc=json_floats(self.best_omc))  # fmt: skip
+        out.update(history=[vars(h) for h in self.history], stop_reason=self.stop_reason,
+                   elapsed_s=self.elapsed())  # fmt: skip
+        return out
+
+    @classmethod
+    def _restored(cls, state: dict, settings_type: type, best: bool = True) -> Self:
+        """A fresh optimizer from a state's setup part, with its bookkeeping restored
+        (:meth:`_setup_state`, :meth:`_progress_state`); the strategy restores the rest."""
+        from ga.stopping import unjson_floats
+
+        if state.get("strategy", cls.strategy) != cls.strategy:
+            raise ValueError(f"from_state: a '{state['strategy']}' state, not '{cls.strategy}'")
+        obj = state["objective"]
+        opt = cls(DesignSpace.from_dict(state["space"]),
+                  None if obj is None else Objective.from_dict(obj),
+                  settings_type.validated(state["settings"]), state["seed"])  # fmt: skip
+        opt.generation, opt.evaluations = state["generation"], state["evaluations"]
+        if best:
+            opt.best_x = unjson_floats(state["best_x"])
+            if opt.best_x is not None:
+                opt.best_error = float(state["best_error"])
+            opt.best_omc = unjson_floats(state["best_omc"])
+        opt.history = [GenerationRecord(**h) for h in state["history"]]
+        opt.stop_reason = state["stop_reason"]
+        opt._elapsed = float(state["elapsed_s"])
+        return opt
 
     def elapsed(self) -> float:
         """Wall-clock seconds of this run, summed over resumed sessions."""

@@ -42,7 +42,7 @@ from ga.base import (
     Optimizer,
     SettingsError,
 )
-from ga.stopping import StopSettings, json_floats, stop_reason, unjson_floats
+from ga.stopping import StopSettings, stop_reason
 
 
 class CMAESSettings(StopSettings):
@@ -199,23 +199,12 @@ class CMAESOptimizer(Optimizer):
     # ------------------------------------------------------------------ state
     def state(self) -> dict:
         return {
-            "version": 1,
-            "space": self.space.to_dict(),
-            "objective": None if self.objective is None else self.objective.to_dict(),
-            "settings": self.settings.model_dump(),
-            "seed": self.seed,
+            **self._setup_state(),
             "cma_version": cma.__version__,
             "told": [list(f) for f in self._told],
             "pending": self._pending is not None,
             "ask_digest": self._digest,
-            "generation": self.generation,
-            "evaluations": self.evaluations,
-            "best_x": None if self.best_x is None else self.best_x.tolist(),
-            "best_error": None if self.best_x is None else self.best_error,
-            "best_omc": json_floats(self.best_omc),
-            "history": [vars(h) for h in self.history],
-            "stop_reason": self.stop_reason,
-            "elapsed_s": self.elapsed(),
+            **self._progress_state(),
         }
 
     @classmethod
@@ -227,12 +216,7 @@ class CMAESOptimizer(Optimizer):
         ValueError
             If the replay does not reproduce the asked designs (e.g. another pycma version).
         """
-        if state.get("strategy", cls.strategy) != cls.strategy:
-            raise ValueError(f"from_state: a '{state['strategy']}' state, not '{cls.strategy}'")
-        obj = state["objective"]
-        opt = cls(DesignSpace.from_dict(state["space"]),
-                  None if obj is None else Objective.from_dict(obj),
-                  CMAESSettings.validated(state["settings"]), state["seed"])  # fmt: skip
+        opt = cls._restored(state, CMAESSettings)
         for err in state["told"]:
             opt._sample()
             opt._update(np.array(err, dtype=float))
@@ -244,12 +228,4 @@ class CMAESOptimizer(Optimizer):
                 f"designs of the stored run (cma {state['cma_version']})"
             )
         opt._told = [list(map(float, f)) for f in state["told"]]
-        opt.generation, opt.evaluations = state["generation"], state["evaluations"]
-        if state["best_x"] is not None:
-            opt.best_x = np.array(state["best_x"], dtype=float)
-            opt.best_error = float(state["best_error"])
-        opt.best_omc = unjson_floats(state["best_omc"])
-        opt.history = [GenerationRecord(**h) for h in state["history"]]
-        opt.stop_reason = state["stop_reason"]
-        opt._elapsed = float(state["elapsed_s"])
         return opt

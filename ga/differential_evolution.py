@@ -43,7 +43,7 @@ from ga.base import (
     Optimizer,
     SettingsError,
 )
-from ga.stopping import StopSettings, json_floats, stop_reason, unjson_floats
+from ga.stopping import StopSettings, stop_reason
 
 #: Default population cap: the method's GA population (one simulator batch per generation).
 POPSIZE_CAP = 120
@@ -192,47 +192,22 @@ class DEOptimizer(Optimizer):
             return None if a is None else a.tolist()
 
         return {
-            "version": 1,
-            "space": self.space.to_dict(),
-            "objective": None if self.objective is None else self.objective.to_dict(),
-            "settings": self.settings.model_dump(),
-            "seed": self.seed,
-            "generation": self.generation,
+            **self._setup_state(),
             "population": rows(self.pop),
             "errors": rows(self.errors),
             "pending": rows(self.pending),
-            "evaluations": self.evaluations,
-            "best_x": rows(self.best_x),
-            "best_error": None if self.best_x is None else self.best_error,
-            "best_omc": json_floats(self.best_omc),
-            "history": [vars(h) for h in self.history],
-            "stop_reason": self.stop_reason,
-            "elapsed_s": self.elapsed(),
+            **self._progress_state(),
         }
 
     @classmethod
     def from_state(cls, state: dict) -> Self:
         """Restore an optimizer from :meth:`state` (e.g. ``json.loads(opt.to_json())``)."""
-        if state.get("strategy", cls.strategy) != cls.strategy:
-            raise ValueError(f"from_state: a '{state['strategy']}' state, not '{cls.strategy}'")
-        obj = state["objective"]
-        opt = cls(DesignSpace.from_dict(state["space"]),
-                  None if obj is None else Objective.from_dict(obj),
-                  DESettings.validated(state["settings"]), state["seed"])  # fmt: skip
+        opt = cls._restored(state, DESettings)
         d = opt.space.dim
 
         def array(x: list | None, shape: tuple[int, ...]) -> np.ndarray | None:
             return None if x is None else np.array(x, dtype=float).reshape(shape)
 
-        opt.generation = state["generation"]
         opt.pop, opt.pending = array(state["population"], (-1, d)), array(state["pending"], (-1, d))
         opt.errors = array(state["errors"], (-1,))
-        opt.evaluations = state["evaluations"]
-        if state["best_x"] is not None:
-            opt.best_x = np.array(state["best_x"], dtype=float)
-            opt.best_error = float(state["best_error"])
-        opt.best_omc = unjson_floats(state["best_omc"])
-        opt.history = [GenerationRecord(**h) for h in state["history"]]
-        opt.stop_reason = state["stop_reason"]
-        opt._elapsed = float(state["elapsed_s"])
         return opt

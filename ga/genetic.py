@@ -167,12 +167,7 @@ class GeneticAlgorithm(Optimizer):
     # ------------------------------------------------------------------ state
     def state(self) -> dict:
         return {
-            "version": 1,
-            "space": self.space.to_dict(),
-            "objective": None if self.objective is None else self.objective.to_dict(),
-            "settings": self.settings.model_dump(),
-            "seed": self.seed,
-            "generation": self.generation,
+            **self._setup_state(),
             "codes": None if self.codes is None else self.codes.tolist(),
             "errors": json_floats(self.errors),
             "omc": json_floats(self.omc),
@@ -180,20 +175,13 @@ class GeneticAlgorithm(Optimizer):
             "pending_size": self.pending_size,
             "pending_rate": self.pending_rate,
             "err0": self.err0,
-            "evaluations": self.evaluations,
-            "history": [vars(h) for h in self.history],
-            "stop_reason": self.stop_reason,
-            "elapsed_s": self.elapsed(),
+            **self._progress_state(best=False),
         }
 
     @classmethod
     def from_state(cls, state: dict) -> Self:
         """Restore an optimizer from :meth:`state` (e.g. ``json.loads(opt.to_json())``)."""
-        obj = state["objective"]
-        opt = cls(DesignSpace.from_dict(state["space"]),
-                  None if obj is None else Objective.from_dict(obj),
-                  GASettings.validated(state["settings"]), state["seed"])  # fmt: skip
-        opt.generation = state["generation"]
+        opt = cls._restored(state, GASettings, best=False)
 
         def codes(x):
             return None if x is None else np.array(x, dtype=np.uint32).reshape(-1, opt.space.dim)
@@ -201,8 +189,5 @@ class GeneticAlgorithm(Optimizer):
         opt.codes, opt.pending = codes(state["codes"]), codes(state["pending"])
         opt.errors, opt.omc = unjson_floats(state["errors"]), unjson_floats(state["omc"])
         opt.pending_size, opt.pending_rate = state["pending_size"], state["pending_rate"]
-        opt.err0, opt.evaluations = state["err0"], state["evaluations"]
-        opt.history = [GenerationRecord(**h) for h in state["history"]]
-        opt.stop_reason = state["stop_reason"]
-        opt._elapsed = float(state["elapsed_s"])
+        opt.err0 = state["err0"]
         return opt

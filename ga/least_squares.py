@@ -222,50 +222,20 @@ class LeastSquaresOptimizer(Optimizer):
 
     # ------------------------------------------------------------------ state
     def state(self) -> dict:
-        def arr(a: np.ndarray | None) -> list | None:
-            return json_floats(a)
-
         return {
-            "version": 1,
-            "space": self.space.to_dict(),
-            "objective": None if self.objective is None else self.objective.to_dict(),
-            "settings": self.settings.model_dump(),
-            "seed": self.seed,
+            **self._setup_state(),
             "phase": self.phase,
             "lambda": self.lam,
-            "u_c": arr(self.u_c),
-            "r_c": arr(self.r_c),
-            "jac": arr(self.jac),
-            "pending": arr(self._pending),
-            "steps": arr(self._steps),
-            "generation": self.generation,
-            "evaluations": self.evaluations,
-            "best_x": arr(self.best_x),
-            "best_error": None if self.best_x is None else self.best_error,
-            "best_omc": arr(self.best_omc),
-            "history": [vars(h) for h in self.history],
-            "stop_reason": self.stop_reason,
-            "elapsed_s": self.elapsed(),
-        }
+            **{k: json_floats(v) for k, v in (("u_c", self.u_c), ("r_c", self.r_c),
+               ("jac", self.jac), ("pending", self._pending), ("steps", self._steps))},
+            **self._progress_state(),
+        }  # fmt: skip
 
     @classmethod
     def from_state(cls, state: dict) -> Self:
         """Restore from :meth:`state` exactly (continues bit-identically)."""
-        if state.get("strategy", cls.strategy) != cls.strategy:
-            raise ValueError(f"from_state: a '{state['strategy']}' state, not '{cls.strategy}'")
-        obj = state["objective"]
-        opt = cls(DesignSpace.from_dict(state["space"]),
-                  None if obj is None else Objective.from_dict(obj),
-                  LSQSettings.validated(state["settings"]), state["seed"])  # fmt: skip
+        opt = cls._restored(state, LSQSettings)
         opt.phase, opt.lam = state["phase"], float(state["lambda"])
         opt.u_c, opt.r_c, opt.jac = (unjson_floats(state[k]) for k in ("u_c", "r_c", "jac"))
         opt._pending, opt._steps = unjson_floats(state["pending"]), unjson_floats(state["steps"])
-        opt.generation, opt.evaluations = state["generation"], state["evaluations"]
-        opt.best_x = unjson_floats(state["best_x"])
-        if opt.best_x is not None:
-            opt.best_error = float(state["best_error"])
-        opt.best_omc = unjson_floats(state["best_omc"])
-        opt.history = [GenerationRecord(**h) for h in state["history"]]
-        opt.stop_reason = state["stop_reason"]
-        opt._elapsed = float(state["elapsed_s"])
         return opt

@@ -21,13 +21,6 @@ def best_axle_parameters(context: dict, cvs: list[float]) -> dict[str, dict[str,
     return {a: {k: float(v[0]) for k, v in t.values.items()} for a, t in pairs.items()}
 
 
-def best_tire_parameters(context: dict, cvs: list[float]) -> dict[str, float]:
-    """MF parameters (SI) of the best tire: the one on all four wheels, or the front tire
-    of a per-axle design (:func:`best_axle_parameters` gives both)."""
-    by_axle = best_axle_parameters(context, cvs)
-    return by_axle.get("both", by_axle.get("front", {}))
-
-
 def omc_table(objective: dict, omc: list[float | None] | None) -> list[dict]:
     """``[{omc, target, value, error, weight, range}]``; error = this criterion's Err term [%]."""
     k = len(objective["names"])
