@@ -116,37 +116,14 @@ def simulate_pair(
     ValueError
         A batch does not hold exactly one tire, or invalid maneuvers.
     """
-    if isinstance(found, tuple):
-        return _simulate_pair_per_axle(reference, found, vehicle, maneuvers, dt_scale)
-    for label, tire in (("reference", reference), ("found", found)):
+    tires = found if isinstance(found, tuple) else (found,)
+    for label, tire in (("reference", reference), *(("found", t) for t in tires)):
         if tire.size != 1:
             raise ValueError(f"{label}: expected a batch of one tire, got {tire.size}")
-    if reference.version == found.version and set(reference.values) == set(found.values):
-        pair = MFParameterBatch.concat([reference, found])
-        return run_maneuvers(pair, vehicle, maneuvers, dt_scale=dt_scale, signals="all")
-    ref_runs = run_maneuvers(reference, vehicle, maneuvers, dt_scale=dt_scale, signals="all")
-    found_runs = run_maneuvers(found, vehicle, maneuvers, dt_scale=dt_scale, signals="all")
-    return {name: stack_runs(run, found_runs[name]) for name, run in ref_runs.items()}
-
-
-def _simulate_pair_per_axle(
-    reference: MFParameterBatch,
-    found: tuple[MFParameterBatch, MFParameterBatch],
-    vehicle: VehicleParameters,
-    maneuvers: Sequence[ManeuverSpec],
-    dt_scale: float,
-) -> dict[str, ManeuverRun]:
-    """:func:`simulate_pair` with a per-axle found design: row 1 runs the front tire on the
-    front and the rear tire on the rear axle."""
-    for label, tire in (("reference", reference), ("found front", found[0]),
-                        ("found rear", found[1])):  # fmt: skip
-        if tire.size != 1:
-            raise ValueError(f"{label}: expected a batch of one tire, got {tire.size}")
-    same = all(t.version == reference.version and set(t.values) == set(reference.values)
-               for t in found)  # fmt: skip
-    if same:
-        pair = (MFParameterBatch.concat([reference, found[0]]),
-                MFParameterBatch.concat([reference, found[1]]))  # fmt: skip
+    if all(t.version == reference.version and set(t.values) == set(reference.values)
+           for t in tires):  # fmt: skip
+        batches = tuple(MFParameterBatch.concat([reference, t]) for t in tires)
+        pair = batches[0] if len(batches) == 1 else batches  # one tire, or (front, rear)
         return run_maneuvers(pair, vehicle, maneuvers, dt_scale=dt_scale, signals="all")
     ref_runs = run_maneuvers(reference, vehicle, maneuvers, dt_scale=dt_scale, signals="all")
     found_runs = run_maneuvers(found, vehicle, maneuvers, dt_scale=dt_scale, signals="all")
