@@ -408,13 +408,13 @@ def run_job(url: str, executor, settings, spec: dict, label: str, procs: int, rn
     deadline = time.monotonic() + JOB_TIMEOUT_S
     try:
         while True:
-            with db.transaction() as s:
-                status = s.get(Job, job_id).status
+            with db.transaction() as s:  # one column: this process shares the CPUs
+                status = s.execute(select(Job.status).where(Job.id == job_id)).scalar_one()
             if status not in ACTIVE_JOB:
                 break
             if time.monotonic() > deadline:
                 raise SystemExit(f"{label}: job still {status} after {JOB_TIMEOUT_S:g} s")
-            time.sleep(0.25)
+            time.sleep(1.0)
     finally:
         coordinator.stop()
         thread.join(timeout=30)

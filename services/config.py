@@ -39,6 +39,9 @@ class Settings(BaseSettings):
     celery_queue: str = "tireopt.evaluate"
     max_attempts: int = Field(default=3, ge=1)
     poll_s: float = Field(default=0.2, gt=0)
+    #: A running job with nothing new (no result stored, status unchanged, no lease expired)
+    #: is re-checked in full at least this often; the passes in between read two columns.
+    idle_recheck_s: float = Field(default=2.0, gt=0)
     #: Cap on population × generations × maneuvers of one job.
     max_job_cost: int = Field(default=200_000, ge=1)
     max_running_jobs_per_user: int = Field(default=4, ge=1)

@@ -14,10 +14,11 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from datetime import timedelta
 
 import numpy as np
-from sqlalchemy import or_, select, update
+from sqlalchemy import bindparam, or_, select, update
 
 from services.db.engine import Database
 from services.db.events import append_events
@@ -30,12 +31,14 @@ from services.states import ACTIVE_JOB, FINAL_INDIVIDUAL, IndividualStatus, JobS
 QUEUE_OWNER = "queue"
 
 
-def individual_payload(r: Individual) -> dict:
-    """The ``individual`` event's payload."""
-    return {
-        "generation": r.generation, "index": r.index, "id": r.id, "status": r.status,
-        "error": r.error, "reason": r.reason,
-    }  # fmt: skip
+#: The fields of an ``individual`` event.
+_PAYLOAD_FIELDS = ("generation", "index", "id", "status", "error", "reason")
+
+
+def individual_payload(r, **changes) -> dict:
+    """The ``individual`` event's payload of row ``r`` (an :class:`Individual` or a selected
+    row with those columns), the fields in ``changes`` taking their new values."""
+    return {k: changes[k] if k in changes else getattr(r, k) for k in _PAYLOAD_FIELDS}
 
 
 def penalty_error(objective: dict | None) -> float | None:
@@ -49,13 +52,18 @@ def penalty_error(objective: dict | None) -> float | None:
 def store_batch_results(db: Database, res: BatchResult) -> int:
     """Write a batch's results first-writer-wins; return how many rows it wrote.
 
-    Nothing is written for a job that is no longer running (cancelled or finished).
+    Nothing is written for a job that is no longer running (cancelled or finished). Four
+    statements whatever the batch size: the job row locked (its status and objective only,
+    not the large context), the batch's rows locked, one executemany UPDATE of the rows still
+    open, one executemany INSERT of their events.
     """
     if res.error is not None:
         return 0
     now = utcnow()
     with db.transaction() as s:
-        job = s.get(Job, res.job_id, with_for_update=True)
+        job = s.execute(
+            select(Job.status, Job.objective).where(Job.id == res.job_id).with_for_update()
+        ).one_or_none()  # fmt: skip
         if job is None or job.status not in ACTIVE_JOB or job.status == JobStatus.CANCELLING:
             return 0
         objective = job.objective
@@ -63,91 +71,124 @@ def store_batch_results(db: Database, res: BatchResult) -> int:
         full = res.scope is None  # a partial evaluation has no error of its own
         if full and objective is not None and objective.get("ranges") is not None:
             errors = objective_of(objective).error(omc_matrix(res.omc, len(objective["names"])))
-        rows = {
+        current = {
             r.id: r
-            for r in s.scalars(
-                select(Individual).where(Individual.id.in_(res.ids)).with_for_update()
+            for r in s.execute(
+                select(Individual.id, Individual.generation, Individual.index,
+                       Individual.status, Individual.scope)
+                .where(Individual.id.in_(res.ids))
+                .with_for_update()
             )
-        }
-        events = []
-        written = 0
+        }  # fmt: skip
         per = res.eval_s / max(1, len(res.ids))
+        values, events = [], []
         for j, iid in enumerate(res.ids):
-            r = rows.get(iid)
+            r = current.get(iid)
             if r is None or r.status in FINAL_INDIVIDUAL or r.scope != res.scope:
                 continue  # the first writer won, or the row now needs another evaluation
-            r.omc = res.omc[j]
-            r.status = res.statuses[j]
-            r.reason = res.reasons[j]
-            r.error = None if errors is None else float(errors[j])
-            r.lease_owner = None
-            r.lease_expires_at = None
-            r.finished_at = now
-            r.eval_s = per
-            written += 1
+            error = None if errors is None else float(errors[j])
+            values.append({"row_id": iid, "omc": res.omc[j], "status": res.statuses[j],
+                           "reason": res.reasons[j], "error": error})  # fmt: skip
             if errors is not None:
-                events.append(("individual", individual_payload(r)))
-        job.evaluations += written
+                events.append(("individual", individual_payload(
+                    r, status=res.statuses[j], error=error, reason=res.reasons[j])))  # fmt: skip
+        if not values:
+            return 0
+        table = Individual.__table__
+        s.execute(
+            table.update()
+            .where(table.c.id == bindparam("row_id"))
+            .values(omc=bindparam("omc"), status=bindparam("status"),
+                    reason=bindparam("reason"), error=bindparam("error"), lease_owner=None,
+                    lease_expires_at=None, finished_at=now, eval_s=per),
+            values,
+        )  # fmt: skip
+        bump = {"evaluations": Job.evaluations + len(values)}
+        if not events:  # append_events bumps the version itself
+            bump["version"] = Job.version + 1
+        s.execute(update(Job).where(Job.id == res.job_id).values(**bump))
         append_events(s, res.job_id, events)
-        if written and not events:
-            job.version += 1
-    return written
+    return len(values)
+
+
+@dataclass(frozen=True)
+class ClaimedRow:
+    """A row a worker took over: what it needs to evaluate it."""
+
+    id: int
+    index: int
+    genome: list[float]
+    scope: str | None
+    attempt: int  #: this attempt's number (1 for the first)
 
 
 def claim_rows(
     db: Database, job_id: str, ids: list[int], owner: str, lease_s: float, max_attempts: int
-) -> list[Individual]:
+) -> list[ClaimedRow]:
     """Take over the batch's rows for ``owner``; return the rows to evaluate.
 
     A row is taken if it is LEASED to the queue, to ``owner`` itself, or its lease expired;
     rows another live worker holds, or that are final, are left alone (a duplicate
     delivery). Each taken row counts one attempt; a row past ``max_attempts`` is ABANDONED
-    with the missing-OMC penalty instead. Returns [] when the job is not running.
+    with the missing-OMC penalty instead. Returns [] when the job is not running. One
+    statement each for the job's lock, the rows' lock and the lease (whatever the batch
+    size), plus the abandoned rows' when there are any.
     """
     now = utcnow()
     with db.transaction() as s:
-        job = s.get(Job, job_id, with_for_update=True)
+        job = s.execute(
+            select(Job.status, Job.objective).where(Job.id == job_id).with_for_update()
+        ).one_or_none()  # fmt: skip
         if job is None or job.status != JobStatus.RUNNING:
             return []
-        rows = list(
-            s.scalars(
-                select(Individual)
-                .where(
-                    Individual.id.in_(ids),
-                    Individual.job_id == job_id,
-                    Individual.status == IndividualStatus.LEASED,
-                    or_(
-                        Individual.lease_owner.in_([QUEUE_OWNER, owner]),
-                        Individual.lease_expires_at < now,
-                    ),
-                )
-                .order_by(Individual.index)
-                .with_for_update(skip_locked=True)
+        rows = s.execute(
+            select(Individual.id, Individual.generation, Individual.index, Individual.genome,
+                   Individual.scope, Individual.attempt)
+            .where(
+                Individual.id.in_(ids),
+                Individual.job_id == job_id,
+                Individual.status == IndividualStatus.LEASED,
+                or_(
+                    Individual.lease_owner.in_([QUEUE_OWNER, owner]),
+                    Individual.lease_expires_at < now,
+                ),
             )
-        )
-        take, events = [], []
-        pen = penalty_error(job.objective)
-        for r in rows:
-            if r.attempt >= max_attempts:  # used up: abandon without counting another one
-                r.status = IndividualStatus.ABANDONED
-                r.reason = f"abandoned after {r.attempt} attempts"
-                r.lease_owner = None
-                r.lease_expires_at = None
-                r.finished_at = now
-                r.error = pen
-                if pen is not None:
-                    events.append(("individual", individual_payload(r)))
-                continue
-            r.attempt += 1
-            r.lease_owner = owner
-            r.lease_expires_at = now + timedelta(seconds=lease_s)
-            r.started_at = now
-            take.append(r)
-        append_events(s, job_id, events)
-        s.flush()
-        for r in take:
-            s.expunge(r)
-        return take
+            .order_by(Individual.index)
+            .with_for_update(skip_locked=True)
+        ).all()  # fmt: skip
+        used_up = [r for r in rows if r.attempt >= max_attempts]
+        take = [r for r in rows if r.attempt < max_attempts]
+        if take:
+            s.execute(
+                update(Individual)
+                .where(Individual.id.in_([r.id for r in take]))
+                .values(attempt=Individual.attempt + 1, lease_owner=owner,
+                        lease_expires_at=now + timedelta(seconds=lease_s), started_at=now)
+                .execution_options(synchronize_session=False)
+            )  # fmt: skip
+        if used_up:  # abandon without counting another attempt
+            _abandon(s, job_id, used_up, penalty_error(job.objective), now)
+        return [ClaimedRow(r.id, r.index, list(r.genome), r.scope, r.attempt + 1) for r in take]
+
+
+def _abandon(s, job_id: str, rows: list, penalty: float | None, now) -> None:
+    """Mark ``rows`` (id, generation, index, attempt) ABANDONED with the missing-OMC penalty."""
+    events = []
+    for r in rows:  # rare (a poison batch): one statement per row is fine
+        reason = f"abandoned after {r.attempt} attempts"
+        s.execute(
+            update(Individual)
+            .where(Individual.id == r.id)
+            .values(status=IndividualStatus.ABANDONED, reason=reason, lease_owner=None,
+                    lease_expires_at=None, finished_at=now, error=penalty)
+            .execution_options(synchronize_session=False)
+        )  # fmt: skip
+        changes = {"status": IndividualStatus.ABANDONED, "error": penalty, "reason": reason}
+        events.append(("individual", individual_payload(r, **changes)))
+    if penalty is not None:
+        append_events(s, job_id, events)  # bumps the job's version
+    else:  # the coordinator's idle check watches the version (announced when gen. 0 closes)
+        s.execute(update(Job).where(Job.id == job_id).values(version=Job.version + 1))
 
 
 def renew_lease(db: Database, ids: list[int], owner: str, lease_s: float) -> int:

@@ -15,6 +15,8 @@ import socket
 import threading
 import time
 
+from sqlalchemy import select
+
 from services.config import get_settings
 from services.db.engine import Database
 from services.db.models import Job
@@ -81,8 +83,8 @@ def evaluate_batch_task(job_id: str, generation: int, individual_ids: list[int])
     rows = claim_rows(db, job_id, individual_ids, owner, settings.lease_s, settings.max_attempts)
     if not rows:
         return 0
-    with db.transaction() as s:
-        context = s.get(Job, job_id).context
+    with db.transaction() as s:  # the context column only (not the whole job row)
+        context = s.execute(select(Job.context).where(Job.id == job_id)).scalar_one()
     scopes: dict[str | None, list] = {}
     for r in rows:  # what each row needs now (a surrogate job re-opens rows for a full run)
         scopes.setdefault(r.scope, []).append(r)

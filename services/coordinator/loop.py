@@ -31,7 +31,7 @@ from datetime import timedelta
 
 import numpy as np
 from sqlalchemy import func, insert, or_, select, update
-from sqlalchemy.orm import Session
+from sqlalchemy.orm import Session, defer
 
 from ga.base import Optimizer, SettingsError
 from ga.factory import make_optimizer, needs_objective, optimizer_from_json
@@ -101,6 +101,10 @@ class Coordinator:
         #: reuses the live object when the stored generation still holds that exact text
         #: (CMA-ES restores by replaying its whole history: O(generations) per restore).
         self._live: dict[str, tuple[str, Optimizer]] = {}
+        #: job id -> ((status, version) an idle pass saw, monotonic time a full pass is due):
+        #: the passes in between read two columns instead of the job's rows.
+        self._idle: dict[str, tuple[tuple, float]] = {}
+        self._assisted_jobs: dict[str, bool] = {}
 
     # ------------------------------------------------------------------ life cycle
     def start(self) -> None:
@@ -179,22 +183,35 @@ class Coordinator:
         """Active jobs this coordinator holds (claims free or expired job leases, renews its own).
 
         The job lease is a compare-and-set on the job row, so several coordinator replicas
-        share the jobs of one database without stepping the same job twice.
+        share the jobs of one database without stepping the same job twice. A pass only reads
+        unless a lease is to be taken or its own is past half its time: a write to the job row
+        every pass would queue behind the workers' locks on it.
         """
         now = utcnow()
-        cond = [
-            Job.status.in_(list(ACTIVE_JOB)),
-            or_(Job.lease_owner.is_(None), Job.lease_owner == self.id, Job.lease_expires_at < now),
-        ]
+        lease = timedelta(seconds=self.settings.job_lease_s)
+        cond = [Job.status.in_(list(ACTIVE_JOB))]
         if self.job_ids is not None:
             cond.append(Job.id.in_(self.job_ids))
         with self.db.transaction() as s:
-            held = s.execute(
-                update(Job).where(*cond)
-                .values(lease_owner=self.id,
-                        lease_expires_at=now + timedelta(seconds=self.settings.job_lease_s))
-                .returning(Job.id, Job.created_at)
+            rows = s.execute(
+                select(Job.id, Job.created_at, Job.lease_owner, Job.lease_expires_at).where(*cond)
             ).all()  # fmt: skip
+            fresh = now + lease / 2
+            held = [(r.id, r.created_at) for r in rows
+                    if r.lease_owner == self.id and r.lease_expires_at > fresh]  # fmt: skip
+            mine = {jid for jid, _ in held}
+            free = [r.id for r in rows if r.lease_owner in (None, self.id)
+                    or r.lease_expires_at < now]  # fmt: skip
+            wanted = [jid for jid in free if jid not in mine]
+            if wanted:
+                held += s.execute(
+                    update(Job)
+                    .where(*cond, Job.id.in_(wanted), or_(
+                        Job.lease_owner.is_(None), Job.lease_owner == self.id,
+                        Job.lease_expires_at < now))
+                    .values(lease_owner=self.id, lease_expires_at=now + lease)
+                    .returning(Job.id, Job.created_at)
+                ).all()  # fmt: skip
         return [jid for jid, _ in sorted(held, key=lambda r: r[1])]
 
     def release(self) -> None:
@@ -207,9 +224,14 @@ class Coordinator:
 
     def _step(self, job_id: str) -> bool:
         with self.db.transaction() as s:
-            job = s.get(Job, job_id)
-            status = job.status
-            assisted = (job.context or {}).get("surrogate") is not None
+            status, version = s.execute(
+                select(Job.status, Job.version).where(Job.id == job_id)
+            ).one()  # fmt: skip
+            assisted = status == JobStatus.RUNNING and self._assisted(s, job_id)
+        fingerprint = (status, version)
+        if status == JobStatus.RUNNING and not assisted and self._unchanged(job_id, fingerprint):
+            return False
+        self._idle.pop(job_id, None)
         try:
             if status == JobStatus.QUEUED:
                 self._begin(job_id)
@@ -222,11 +244,43 @@ class Coordinator:
                 model = self.models.ensure(self.db, job_id) if assisted else None
                 busy |= self._advance(job_id, model)
                 busy |= self._dispatch(job_id)
+                if not busy:  # nothing to do until a result, a status change or an expiry
+                    self._idle[job_id] = (fingerprint, self._recheck_due(job_id))
                 return busy
         except (_JobFailedError, sg.FitError) as exc:
             self._fail(job_id, str(exc))
             return True
         return False
+
+    def _assisted(self, s: Session, job_id: str) -> bool:
+        """Whether the job is surrogate-assisted (fixed at submission; cached)."""
+        hit = self._assisted_jobs.get(job_id)
+        if hit is None:
+            context = s.execute(select(Job.context).where(Job.id == job_id)).scalar_one()
+            hit = self._assisted_jobs[job_id] = (context or {}).get("surrogate") is not None
+        return hit
+
+    def _unchanged(self, job_id: str, fingerprint: tuple) -> bool:
+        """True if the job's (status, version) is what the last idle pass saw and no lease
+        of it has expired since: a full pass would find nothing to do (every stored result
+        and status change bumps the version, see :mod:`services.results_store`)."""
+        seen = self._idle.get(job_id)
+        return seen is not None and seen[0] == fingerprint and time.monotonic() < seen[1]
+
+    def _recheck_due(self, job_id: str) -> float:
+        """Monotonic time of the next full pass of an idle job: its earliest lease expiry,
+        and at most ``idle_recheck_s`` from now (a worker's claim shortens a queue lease
+        without a version bump)."""
+        with self.db.transaction() as s:
+            expiry = s.scalar(
+                select(func.min(Individual.lease_expires_at)).where(
+                    Individual.job_id == job_id, Individual.status == IndividualStatus.LEASED
+                )
+            )
+        wait = self.settings.idle_recheck_s
+        if expiry is not None:
+            wait = min(wait, max(0.0, (expiry - utcnow()).total_seconds()))
+        return time.monotonic() + wait
 
     # ------------------------------------------------------------------ job steps
     def _begin(self, job_id: str) -> None:
@@ -302,7 +356,7 @@ class Coordinator:
         status = IndividualStatus.MODELED if phase == sg.MODELED else IndividualStatus.PENDING
         scope = "partial" if phase == sg.PARTIAL else None
         s.execute(  # one executemany, not n ORM objects: this is the generation's serial path
-            insert(Individual),
+            insert(Individual.__table__),
             [
                 {
                     "job_id": job.id,
@@ -354,7 +408,7 @@ class Coordinator:
             if not expired:
                 return False
         with self.db.transaction() as s:
-            objective = s.get(Job, job_id, with_for_update=True).objective  # job row first
+            objective = _job(s, job_id, lock=True).objective  # job row first
             rows = list(s.scalars(
                 select(Individual).where(
                     Individual.job_id == job_id, Individual.status == IndividualStatus.LEASED,
@@ -385,7 +439,7 @@ class Coordinator:
         (:meth:`services.coordinator.surrogate.ModelCache.ensure`).
         """
         with self.db.transaction() as s:
-            job = s.get(Job, job_id, with_for_update=True)
+            job = _job(s, job_id, lock=True)
             if job.status != JobStatus.RUNNING:
                 return False
             gen = s.scalars(
@@ -608,7 +662,7 @@ class Coordinator:
         now = utcnow()
         ex = self.executor
         with self.db.transaction() as s:
-            job = s.get(Job, job_id, with_for_update=True)
+            job = _job(s, job_id, lock=True)
             if job.status != JobStatus.RUNNING:
                 return False
             pending = s.execute(
@@ -671,6 +725,16 @@ class Coordinator:
             )  # fmt: skip
             return 0
         return store_batch_results(self.db, res)
+
+
+#: The job row's columns the loop's every pass does not need (loaded on first access).
+_HEAVY_COLUMNS = (defer(Job.spec), defer(Job.result))
+
+
+def _job(s: Session, job_id: str, lock: bool = False) -> Job:
+    """The job row without its heavy columns (the spec holds the tires' .tir texts), locked
+    ``FOR UPDATE`` when ``lock``; a deferred column loads when first read in ``s``."""
+    return s.get(Job, job_id, with_for_update=lock, options=_HEAVY_COLUMNS)
 
 
 class _JobFailedError(Exception):

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from sqlalchemy import select, update
+from sqlalchemy import insert, select, update
 from sqlalchemy.orm import Session
 
 from services.db.models import Job, JobEvent, utcnow
@@ -37,9 +37,12 @@ def append_events(session: Session, job_id: str, events: list[tuple[str, dict]])
         .returning(Job.event_seq)
     ).scalar_one()
     first = int(last) - n + 1
-    session.add_all(
-        JobEvent(job_id=job_id, seq=first + i, kind=k, payload=p) for i, (k, p) in enumerate(events)
-    )
+    now = utcnow()
+    session.execute(  # one executemany, no RETURNING (no ORM objects: nothing reads them back)
+        insert(JobEvent.__table__),
+        [{"job_id": job_id, "seq": first + i, "kind": k, "payload": p, "created_at": now}
+         for i, (k, p) in enumerate(events)],
+    )  # fmt: skip
     return int(last)
 
 

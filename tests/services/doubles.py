@@ -32,3 +32,33 @@ class DroppingExecutor(Executor):
 
     def close(self) -> None:
         pass
+
+
+class HoldingQueue(Executor):
+    """A broker queue whose batches nobody takes: it records them (the test or benchmark plays
+    the workers, :func:`services.results_store.claim_rows` and ``store_batch_results``)."""
+
+    owner = "queue"
+    lease_prefix = None
+    needs_payload = False
+    attempts_at_dispatch = False
+
+    def __init__(self, slots: int = 2) -> None:
+        self._slots = slots
+        self.requests: list = []
+
+    @property
+    def slots(self) -> int:
+        return self._slots
+
+    def submit(self, request) -> None:
+        self.requests.append(request)
+
+    def completed(self) -> list[BatchResult]:
+        return []
+
+    def wait(self, timeout: float) -> None:
+        pass
+
+    def close(self) -> None:
+        pass

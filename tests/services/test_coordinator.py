@@ -285,3 +285,61 @@ def test_results_are_first_writer_wins(service, executor):
     assert [r.omc[0] for r in stored] == [1.0, 2.0]
     assert _job(db, job_id).evaluations == 2
     assert math.isfinite(stored[0].eval_s)
+
+
+def test_idle_passes_read_the_version_only_and_still_see_every_change(service):
+    """While a batch runs, the loop's passes read the job's (status, version) and nothing
+    else; a stored result, a lease that expires without a version change (a worker's claim
+    shortens the queue lease) and a cancel are each acted on at the next due pass."""
+    import time
+
+    from sqlalchemy import event
+
+    from services.results_store import claim_rows, store_batch_results
+    from tests.services.doubles import HoldingQueue
+
+    db, settings = service
+    settings = settings.model_copy(update={"idle_recheck_s": 0.5})
+    data = {**SPEC, "optimizer": {"strategy": "ga", "settings": {
+        "pop0": 6, "pop_min": 6, "max_generations": 3}}}  # fmt: skip
+    job_id = _submit(db, settings, data)
+    queue = HoldingQueue(slots=2)
+    coord = Coordinator(db, queue, settings)
+    for _ in range(5):
+        coord.run_once()
+    first, second = queue.requests
+    statements: list[str] = []
+    listener = lambda *a: statements.append(a[2])  # noqa: E731 (conn, cursor, statement, …)
+    event.listen(db.engine, "before_cursor_execute", listener)
+    try:
+        coord.run_once()  # the first idle pass checks in full, the next ones do not
+        statements.clear()
+        coord.run_once()
+        assert statements and not any("individuals" in q for q in statements), statements
+        assert len([q for q in statements if "FROM jobs" in q]) == 2  # held jobs; (status, version)
+
+        k = len(_job(db, job_id).objective["names"])
+        claimed = claim_rows(db, job_id, first.ids, "w1", 600.0, 3)
+        rows = [[1.0] * k for _ in claimed]
+        assert store_batch_results(db, BatchResult(job_id, 0, first.ids, rows,
+                                                   ["DONE"] * len(rows), [None] * len(rows),
+                                                   0.1)) == len(rows)  # fmt: skip
+        statements.clear()
+        coord.run_once()  # the stored result bumped the version: a full pass
+        assert any("individuals" in q for q in statements)
+    finally:
+        event.remove(db.engine, "before_cursor_execute", listener)
+
+    assert claim_rows(db, job_id, second.ids, "w2", 0.2, 3)  # a short lease, no version bump
+    coord.run_once()
+    time.sleep(0.6)  # the lease expired and idle_recheck_s passed
+    queue.requests.clear()
+    coord.run_once()
+    assert {r.status for r in _rows(db, job_id) if r.id in second.ids} == {"LEASED"}
+    assert sorted(i for r in queue.requests for i in r.ids) == sorted(second.ids)  # re-sent
+    assert {r.attempt for r in _rows(db, job_id) if r.id in second.ids} == {1}
+
+    with db.transaction() as s:
+        assert cancel_job(s, s.get(Job, job_id))
+    coord.run_once()
+    assert _job(db, job_id).status == JobStatus.CANCELLED
