@@ -23,14 +23,19 @@ numbers (nothing is simulated), so only the timings mean anything.
 
 Run: ``.venv/bin/python benchmarks/bench_db_path.py [--generations 12]``.
 
-Results (2026-12-14, this machine: 2 vCPUs, idle)::
+Results (2026-12-14, this machine: 2 vCPUs; before = the code of the previous commit, run
+right before; medians in ms)::
 
-    before (ORM rows, whole job row loaded per step, a lease write every pass):
-    sqlite      claim 4.6 ms  store 9.3 ms   coordinator pass 17.8 ms
-    postgresql  claim 6.6 ms  store 12.4 ms  coordinator pass 32.5 ms
-    after (column selects, one executemany per batch, events without RETURNING):
-    sqlite      claim 2.2 ms  store 4.8 ms   coordinator pass 16.4 ms
-    postgresql  claim 4.1 ms  store 7.3 ms   coordinator pass 27.7 ms
+                claim  store  busy pass  first idle pass  next idle passes
+    before
+    sqlite        5.2   10.7       20.8              6.4               5.3
+    postgresql    8.9   15.5       34.2             11.6              10.3
+    after (column selects, one executemany per batch, idle passes read (status, version))
+    sqlite        3.5    7.4       24.6              7.2               1.2
+    postgresql    6.0   10.5       34.8             11.9               2.0
+
+The busy pass (errors, GA tell/ask, 120 rows, dispatch) did not change; its 120 inserted rows
+and the tell's ORM rows are what is left of it.
 """
 
 from __future__ import annotations

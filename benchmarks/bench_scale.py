@@ -74,8 +74,29 @@ This machine: 2 vCPUs (AMD EPYC, KVM), Debian, Python 3.11; ramp + step, populat
     local (SQLite)                37 / 70  1.79 (1.54-2.13)  1.84 (1.53-2.15)  2.5 / 4.0   0.9 / 1.8
     after the one-statement lease and insert (the next 9 rounds, same command):
     local (SQLite)                42 / 69  1.73 (1.52-2.02)  1.75 (1.54-2.04)  1.8 / 2.9   0.5 / 1.2
+    2026-12-14, --generations 8 --repeat 3, both executors unless noted; first, as it was:
+    local (SQLite)                41 / 75  1.85 (1.83-1.88)  1.87 (1.83-1.90)  1.8 / 2.5   0.4 / 0.9
+    celery (PostgreSQL, Redis)    41 / 74  1.82 (1.75-1.84)  1.86 (1.79-1.87)  2.9 / 5.2   1.4 / 2.9
+    after the serial path's changes (ADR 0008 addendum; celery alone, then both twice):
+    celery                        41 / 73  1.78 (1.70-2.01)  1.81 (1.73-2.03)  2.6 / 4.2   1.1 / 2.4
+    local (a noisy hour)          40 / 67  1.72 (1.66-1.82)  1.76 (1.67-1.83)  1.3 / 2.1   0.5 / 1.0
+    celery (the same hour)        39 / 68  1.71 (1.62-1.85)  1.74 (1.65-1.88)  2.7 / 4.3   1.4 / 2.6
+    local (quiet again)           41 / 75  1.86 (1.79-1.94)  1.87 (1.81-1.98)  1.2 / 2.1   0.4 / 0.9
+    celery (quiet again)          40 / 75  1.85 (1.74-1.87)  1.88 (1.78-1.91)  2.2 / 4.1   1.1 / 2.4
 
 Findings:
+
+* **2026-12-14: the service's part is within its target; the speed-up follows the machine.**
+  Over the five 3-round series above the medians are 1.71-1.86x, and in each the speed-up
+  tracks the simulation alone within 0.02-0.05x. In the noisy hour two concurrent
+  simulations were up to 40 % slower than one alone outside the service too (two halves of one
+  generation run by hand in two processes, ``sim.evaluate`` only), and the quiet series
+  before and after it met 1.8x in the median. What the service controls fell: its share of
+  a Celery generation at x2 went 5.2 -> 4.1-4.3 % (claim 8.9 -> 6.0 ms, store 15.5 -> 10.5
+  ms, an idle coordinator pass 10.3 -> 2.0 ms on PostgreSQL: ``benchmarks/bench_db_path.py``),
+  and the benchmark process itself (coordinator thread included) 0.06-0.12 -> 0.03-0.06 of a
+  CPU while batches run (``/proc`` samples). This script polls the job status once a second
+  by one column (it was four times a second, reading the whole row).
 
 * **Round to round the machine itself changes speed.** In the 18 short rounds above, one
   process simulated an individual in 22.6-30.9 ms; two processes in the run right after took
