@@ -57,6 +57,7 @@ References
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
@@ -335,9 +336,32 @@ def _one_blas_thread() -> threadpool_limits:
     return threadpool_limits(limits=1, user_api="blas")
 
 
+@functools.cache
+def keep_freed_memory() -> bool:
+    """Let this process keep the memory it frees (glibc ``mallopt``; once per process).
+
+    A GP likelihood evaluation with an anisotropic kernel allocates its ``n × n × d``
+    gradient (2.8 MB for a DoE of 128 in 21 CVs) and frees it again; glibc hands such blocks
+    back to the kernel each time (its mmap and trim thresholds), and the page faults of the
+    next allocation took as long as the fit itself here (4 OMC, 5 folds: 16.3 s, 7.5 s of
+    them in the kernel; 8.2 s with the thresholds at 64 and 256 MiB). Returns False where
+    ``mallopt`` is not available (not glibc): nothing changes there."""
+    import ctypes
+    import ctypes.util
+
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):
+        return False
+    m_trim_threshold, m_mmap_threshold = -1, -3  # glibc's malloc.h
+    return bool(mallopt(m_mmap_threshold, 64 << 20)) and bool(mallopt(m_trim_threshold, 256 << 20))
+
+
 def quiet_fit(model: BaseEstimator, X: np.ndarray, y: np.ndarray) -> BaseEstimator:
     """Fit with scikit-learn's convergence warnings silenced: the gate, not the optimizer's
     convergence flag, judges a model (an under-trained network is *meant* to fail it)."""
+    keep_freed_memory()
     with warnings.catch_warnings(), _one_blas_thread():
         warnings.simplefilter("ignore", ConvergenceWarning)
         return model.fit(X, y)
@@ -738,6 +762,7 @@ def fit_metamodel(
     hi = X.max(axis=0) if ub is None else np.asarray(ub, dtype=float).reshape(-1)
     gate = gate or QualityGate()
     template = make_model(kind, lb=lo, ub=hi, random_state=seed, **params)
+    keep_freed_memory()
     if cross_validate:
         quality = cross_validate_quality(template, X, Y, omc_names, k=k, seed=seed)
     else:

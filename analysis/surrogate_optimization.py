@@ -299,6 +299,11 @@ class SurrogateResult:
         }  # fmt: skip
 
 
+def doe_omc(metamodel: TrainedMetaModel, names: Sequence[str]) -> np.ndarray:
+    """The meta-model's DoE outputs for the OMC ``names`` (rows of its DoE, SI, NaN missing)."""
+    return np.asarray(metamodel.Y, dtype=float)[:, [metamodel.omc_names.index(n) for n in names]]
+
+
 def _default_group(name: str) -> str:
     """The maneuver of a catalogue OMC, else the name itself (one group per criterion)."""
     from sim.omc import get_omc
@@ -459,8 +464,7 @@ def surrogate_optimize(
         absent = [n for n in names if n not in modelled]
         if absent:
             raise ValueError(f"objective: no ranges and no DoE for {', '.join(absent)}")
-        idx = [metamodel.omc_names.index(n) for n in names]
-        objective = objective.with_ranges_from(metamodel.Y[:, idx])
+        objective = objective.with_ranges_from(doe_omc(metamodel, names))
     forced = None if use_omc is None else set(use_omc)
     if forced is not None and not forced <= modelled:
         raise ValueError(f"use_omc: not outputs of the meta-model: "

@@ -73,6 +73,11 @@ class DesignSpace:
         """Designs ``x = lb + u (ub − lb)`` of normalised ``u ∈ [0, 1]^d``, clipped to the box."""
         return np.clip(self.lb + u * (self.ub - self.lb), self.lb, self.ub)
 
+    def to_unit(self, x: np.ndarray) -> np.ndarray:
+        """Normalised ``u = (x − lb)/(ub − lb)`` of designs ``x`` (the inverse of
+        :meth:`from_unit` inside the box), clipped to [0, 1]."""
+        return np.clip((np.asarray(x, dtype=float) - self.lb) / (self.ub - self.lb), 0.0, 1.0)
+
     def to_dict(self) -> dict:
         return {"names": list(self.names), "lb": self.lb.tolist(), "ub": self.ub.tolist()}
 

@@ -119,6 +119,9 @@ class LeastSquaresOptimizer(Optimizer):
         self.lam = float(self.settings.lambda0)
         self.u_c: np.ndarray | None = None  #: centre (normalised)
         self.r_c: np.ndarray | None = None  #: its residuals
+        self.o_c: np.ndarray | None = None  #: its told OMC
+        self.step_failed = False  #: the last step generation did not lower the merit
+        self._lam_tried = self.lam  #: λ of the last step generation
         self.jac: np.ndarray | None = None  #: (k, d) at the centre
         self._pending: np.ndarray | None = None  #: asked designs in u, not yet told
         self._steps: np.ndarray | None = None  #: the finite-difference steps or the λ_m
@@ -196,13 +199,16 @@ class LeastSquaresOptimizer(Optimizer):
         if self.phase == "init":
             j = int(np.argmin(ss))
             self.u_c, self.r_c, self.phase = self._pending[j].copy(), r[j].copy(), "jacobian"
+            self.o_c = told[j].copy()
         elif self.phase == "jacobian":
             self.jac = (r - self.r_c[None, :]).T / self._steps[None, :]
             self.phase = "step"
         else:
             j = int(np.argmin(ss))
-            if ss[j] < self._merit(self.r_c):
-                self.u_c, self.r_c = self._pending[j].copy(), r[j].copy()
+            self._lam_tried = self.lam
+            self.step_failed = not ss[j] < self._merit(self.r_c)
+            if not self.step_failed:
+                self.u_c, self.r_c, self.o_c = self._pending[j].copy(), r[j].copy(), told[j].copy()
                 self.lam, self.phase = float(self._steps[j]) / 3.0, "jacobian"
             else:
                 self.lam = float(self._steps[-1]) * 10.0
@@ -216,6 +222,35 @@ class LeastSquaresOptimizer(Optimizer):
             self.history, self.generation, self.settings, self.elapsed()
         ) or ("lsq:stalled" if self.lam > LAMBDA_MAX else None)
 
+    # ------------------------------------------------------------------ assistance
+    def use_initial_designs(self, x: np.ndarray) -> None:
+        """Generation 0 is ``x`` (n, d; SI, inside the box) instead of the Sobol' sample:
+        designs already simulated elsewhere (a meta-model's DoE) start the run."""
+        if self.phase != "init" or self.history:
+            raise RuntimeError("use_initial_designs: only before generation 0 is told")
+        x = np.atleast_2d(np.asarray(x, dtype=float))
+        if x.shape[1] != self.space.dim or x.shape[0] == 0:
+            raise ValueError(f"x: expected (n >= 1, {self.space.dim}) designs, got {x.shape}")
+        self._pending, self._steps = self.space.to_unit(x), None
+
+    def centre(self) -> tuple[np.ndarray, np.ndarray]:
+        """The current centre (SI) and its told OMC: what a Jacobian generation differs from.
+
+        A caller that supplies some criteria of a Jacobian generation from a model tells
+        ``o_c + (model(x_j) − model(x_c))`` for them, so the model's slope enters ``J``."""
+        if self.u_c is None or self.o_c is None:
+            raise RuntimeError("centre: generation 0 has not been told")
+        return self.space.from_unit(self.u_c[None, :])[0], self.o_c.copy()
+
+    def refresh_jacobian(self) -> None:
+        """After a failed step: a new Jacobian at the same centre next (told by the caller,
+        e.g. by simulation where the last one came from a model), then the step again with
+        the damping it just tried."""
+        if not (self.phase == "step" and self.step_failed):
+            raise RuntimeError("refresh_jacobian: only after a step generation that failed")
+        self.phase, self.lam = "jacobian", self._lam_tried
+        self._pending = self._steps = None
+
     # ------------------------------------------------------------------ results
     def result(self) -> OptimizationResult:
         return self._best_result(self.best_x, self.best_error, self.best_omc)
@@ -226,8 +261,11 @@ class LeastSquaresOptimizer(Optimizer):
             **self._setup_state(),
             "phase": self.phase,
             "lambda": self.lam,
-            **{k: json_floats(v) for k, v in (("u_c", self.u_c), ("r_c", self.r_c),
-               ("jac", self.jac), ("pending", self._pending), ("steps", self._steps))},
+            "lambda_tried": self._lam_tried,
+            "step_failed": self.step_failed,
+            **{k: json_floats(v) for k, v in (
+                ("u_c", self.u_c), ("r_c", self.r_c), ("o_c", self.o_c), ("jac", self.jac),
+                ("pending", self._pending), ("steps", self._steps))},
             **self._progress_state(),
         }  # fmt: skip
 
@@ -236,6 +274,9 @@ class LeastSquaresOptimizer(Optimizer):
         """Restore from :meth:`state` exactly (continues bit-identically)."""
         opt = cls._restored(state, LSQSettings)
         opt.phase, opt.lam = state["phase"], float(state["lambda"])
+        opt._lam_tried = float(state.get("lambda_tried", opt.lam))
+        opt.step_failed = bool(state.get("step_failed", False))
         opt.u_c, opt.r_c, opt.jac = (unjson_floats(state[k]) for k in ("u_c", "r_c", "jac"))
+        opt.o_c = unjson_floats(state.get("o_c"))
         opt._pending, opt._steps = unjson_floats(state["pending"]), unjson_floats(state["steps"])
         return opt

@@ -178,19 +178,13 @@ class SurrogateSpec(_Strict):
 
 class OptimizerSpec(_Strict):
     """``strategy`` (ga | cmaes | de | lsq) and its settings (GA names as in ``ga.settings``);
-    ``surrogate`` switches on the meta-model-assisted loop (:class:`SurrogateSpec`), which
-    ranks populations and so needs a population strategy (not ``lsq``)."""
+    ``surrogate`` switches on the meta-model-assisted loop (:class:`SurrogateSpec`): with a
+    population strategy the meta-model ranks each generation, with ``lsq`` it supplies the
+    Jacobian rows of the criteria it is trusted with (the DoE then starts the run)."""
 
     strategy: Literal["ga", "cmaes", "de", "lsq"] = "ga"
     settings: dict[str, Any] = Field(default_factory=dict)
     surrogate: SurrogateSpec | None = None
-
-    @model_validator(mode="after")
-    def _surrogate_needs_a_population(self) -> OptimizerSpec:
-        if self.surrogate is not None and self.strategy == "lsq":
-            raise ValueError("surrogate: the meta-model ranks populations; strategy 'lsq' "
-                             "asks finite-difference batches (use ga, cmaes or de)")  # fmt: skip
-        return self
 
 
 #: Job kinds: an optimization, or an analysis of the design space (a *study*).

@@ -80,8 +80,8 @@ QUICK_OPTIMIZER: dict = {
     "strategy": "lsq",
     "settings": {"init_samples": 24, "max_generations": 120, "target_error": 1.0},
 }  # fmt: skip
-#: Optimizer of ``--quick --surrogate`` (over :data:`REDUCED_CVS`): the meta-model ranks
-#: populations, so a population strategy.
+#: A population search over :data:`REDUCED_CVS` (``benchmarks/bench_surrogate.py``: the
+#: meta-model ranking populations, ADR 0013); ``--quick --surrogate`` is least squares.
 REDUCED_OPTIMIZER: dict = {
     "strategy": "cmaes",
     "settings": {"popsize": 24, "max_generations": 20, "derivative_tol": 0.0,
@@ -176,9 +176,7 @@ def validation_spec(
         maneuver_settings(m)  # the defaults must exist
     crit = reference_criteria(real_tir.to_batch(), car, VALIDATION_MANEUVERS)
     base = neutral_base_text(real_tir) if base_text is None else base_text
-    if quick and surrogate is not None:  # the meta-model ranks populations (ADR 0013)
-        default_cvs, default_opt = REDUCED_CVS, REDUCED_OPTIMIZER
-    elif quick:
+    if quick:  # with a surrogate, the meta-model supplies Jacobian rows (ADR 0013, addendum)
         default_cvs, default_opt = QUICK_CVS, QUICK_OPTIMIZER
     else:
         default_cvs, default_opt = FULL_CVS, FULL_OPTIMIZER

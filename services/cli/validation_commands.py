@@ -81,8 +81,9 @@ def validate_command(
         bool,
         typer.Option(
             "--surrogate",
-            help="Meta-model-assisted (a GP per OMC on a Sobol' DoE, "
-            "gated, the best of each generation re-simulated; ADR 0013).",
+            help="Meta-model-assisted (a GP per OMC on a Sobol' DoE, gated; ADR 0013): with "
+            "--quick it supplies the least-squares Jacobian rows of the criteria it is "
+            "trusted with, else it ranks each generation and the best are re-simulated.",
         ),
     ] = False,
     doe_size: Annotated[

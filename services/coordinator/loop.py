@@ -37,6 +37,7 @@ from ga.base import Optimizer, SettingsError
 from ga.factory import make_optimizer, needs_objective, optimizer_from_json
 from services.config import Settings
 from services.coordinator import surrogate as sg
+from services.coordinator import surrogate_lsq as sgl
 from services.db.engine import Database
 from services.db.events import append_event, append_events
 from services.db.models import Generation, Individual, Job, utcnow
@@ -231,6 +232,8 @@ class Coordinator:
         fingerprint = (status, version)
         if status == JobStatus.RUNNING and not assisted and self._unchanged(job_id, fingerprint):
             return False
+        if status == JobStatus.RUNNING and assisted and self.models.fitting(job_id):
+            return False  # the meta-model's fit (seconds to minutes) runs on its own thread
         self._idle.pop(job_id, None)
         try:
             if status == JobStatus.QUEUED:
@@ -340,15 +343,19 @@ class Coordinator:
             append_event(s, job_id, "status", payload)
         log.info("job %s started", job_id)
 
-    def _insert_generation(self, s: Session, job: Job, number: int, x: np.ndarray, state: str,
-                           phase: str | None = None) -> None:  # fmt: skip
-        """Generation ``number`` with its rows; ``phase``: a surrogate job's (sg module)."""
+    def _insert_generation(
+        self, s: Session, job: Job, number: int, x: np.ndarray, state: str,
+        phase: str | None = None, extra: dict | None = None,
+    ) -> None:  # fmt: skip
+        """Generation ``number`` with its rows; ``phase``: a surrogate job's (sg module),
+        ``extra``: more of its ``surrogate`` dict (an assisted lsq job's chain, sgl module)."""
         n = len(x)
         s.add(Generation(
             job_id=job.id, number=number, status=GenerationStatus.EVALUATING, size=n,
             optimizer_state=state,
             surrogate=None if phase is None else {
-                "phase": phase, "full": n if phase in (sg.DOE, sg.REAL) else 0,
+                **(extra or {}), "phase": phase,
+                "full": n if phase in (sg.DOE, sg.REAL, sg.JACOBIAN) else 0,
                 "partial": n if phase == sg.PARTIAL else 0,
             },
         ))  # fmt: skip
@@ -473,10 +480,19 @@ class Coordinator:
             if gen.number == 0 and job.objective.get("ranges") is None:
                 job.objective = complete_ranges(job.objective, omc)
             phase = (gen.surrogate or {}).get("phase")
+            if phase in (sg.PARTIAL, sg.MODELED, sg.JACOBIAN) and model is None:
+                return False  # being fitted outside this transaction (after a restart)
             if phase in (sg.PARTIAL, sg.MODELED):
-                if model is None:  # being fitted outside this transaction (after a restart)
-                    return False
-                sg.rank_generation(job, gen, rows, omc, model)
+                if not sgl.assisted(job):
+                    sg.rank_generation(job, gen, rows, omc, model)
+                    return True
+                opt = self._restore(job.id, gen.optimizer_state)
+                told = sgl.modeled_jacobian(job, gen, rows, omc, model, opt)
+                summary = self._tell(s, job, gen, np.full(len(rows), opt.best_error), told,
+                                     events, rows=rows, model=model, opt=opt)  # fmt: skip
+                append_events(s, job_id, events)
+                if self.on_generation is not None:
+                    self.on_generation(job_id, summary)
                 return True
             if phase in (sg.CHECK, sg.FALLBACK):
                 summary = self._tell_checked(s, job, gen, rows, omc, events)
@@ -493,19 +509,24 @@ class Coordinator:
                 if model is None:  # the DoE's errors are stored; its model is being fitted
                     append_events(s, job_id, events)
                     return bool(events)
-                summary = self._finish_doe(s, job, gen, err, model, events)
+                summary = self._finish_doe(s, job, gen, err, model, events, rows, omc)
             else:
-                summary = self._tell(s, job, gen, err, omc, events)
+                summary = self._tell(s, job, gen, err, omc, events, rows=rows, model=model)
             append_events(s, job_id, events)
         if self.on_generation is not None:
             self.on_generation(job_id, summary)
         return True
 
     def _tell(self, s: Session, job: Job, gen: Generation, err: np.ndarray, omc: np.ndarray,
-              events: list, best_error: float | None = None) -> dict:  # fmt: skip
+              events: list, best_error: float | None = None, *, rows: list | None = None,
+              model=None, opt: Optimizer | None = None) -> dict:  # fmt: skip
         """Tell the optimizer generation ``gen``'s errors; store the next generation or the
-        result. ``best_error``: the generation's best simulated error (default min ``err``)."""
-        opt = self._restore(job.id, gen.optimizer_state)
+        result. ``best_error``: the generation's best simulated error (default min ``err``);
+        ``rows``, ``model``: the generation's rows and the meta-model (an assisted lsq job
+        decides the next generation's phase from them); ``opt``: the restored optimizer."""
+        if opt is None:
+            opt = self._restore(job.id, gen.optimizer_state)
+        assist = sgl.Assist.before(gen, opt) if sgl.assisted(job) else None
         # the wall-clock criterion (max_wall_s) counts the job's time, evaluations included
         opt._elapsed = (utcnow() - (job.started_at or job.created_at)).total_seconds()
         opt._t0 = time.perf_counter()
@@ -523,10 +544,15 @@ class Coordinator:
             events.append(("status", {"status": JobStatus.COMPLETED,
                                       "best_error": job.result["best_error"]}))  # fmt: skip
         else:
+            extra = None if assist is None else assist.after(job, opt, rows, omc, model)
             x = opt.ask()
-            phase = None if job.context.get("surrogate") is None else sg.first_phase(job.context)
+            if extra is not None:
+                phase = extra.pop("phase")
+            else:
+                phase = None if job.context.get("surrogate") is None else sg.first_phase(
+                    job.context)  # fmt: skip
             state = opt.to_json()
-            self._insert_generation(s, job, gen.number + 1, x, state, phase)
+            self._insert_generation(s, job, gen.number + 1, x, state, phase, extra)
             self._live[job.id] = (state, opt)
         return summary
 
@@ -558,19 +584,25 @@ class Coordinator:
         }  # fmt: skip
 
     def _finish_doe(self, s: Session, job: Job, gen: Generation, err: np.ndarray, model,
-                    events: list) -> dict:  # fmt: skip
+                    events: list, rows: list, omc: np.ndarray) -> dict:  # fmt: skip
         """A surrogate job's DoE is simulated: split the OMC by the gate, ask generation 1.
 
-        The optimizer is not told the DoE (it starts as in a plain run of the same seed).
+        A population optimizer is not told the DoE (it starts as in a plain run of the same
+        seed); least squares starts from it (its generation 0, sgl module).
         """
         sg.store_split(job, model)
         best = float(np.min(err))
         summary = self._close_generation(job, gen, err, best, None, best)
         events.append(("generation", summary))
         opt = self._restore(job.id, gen.optimizer_state)
+        extra = None
+        if sgl.assisted(job):
+            sgl.start(opt, rows, omc)
+            extra = sgl.next_generation(job.context, opt, trusted=True)
         x = opt.ask()
         state = opt.to_json()
-        self._insert_generation(s, job, 1, x, state, sg.first_phase(job.context))
+        phase = sg.first_phase(job.context) if extra is None else extra.pop("phase")
+        self._insert_generation(s, job, 1, x, state, phase, extra)
         self._live[job.id] = (state, opt)
         return summary
 

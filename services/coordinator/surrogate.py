@@ -63,8 +63,11 @@ if TYPE_CHECKING:
 DOE, PARTIAL, MODELED, CHECK, FALLBACK, REAL = (
     "doe", "partial", "modeled", "check", "fallback", "real",
 )  # fmt: skip
+#: Phase of a Jacobian simulated in full in a meta-model-assisted least-squares job, on which
+#: the model's slope is measured (:mod:`services.coordinator.surrogate_lsq`).
+JACOBIAN = "jacobian"
 #: Phases after which the model is needed.
-NEEDS_MODEL = (DOE, PARTIAL, MODELED)
+NEEDS_MODEL = (DOE, PARTIAL, MODELED, JACOBIAN)
 #: Meta-models kept per coordinator process (job id -> model).
 CACHE_SIZE = 4
 
@@ -148,6 +151,11 @@ class ModelCache:
         self._models[job_id] = model
         while len(self._models) > CACHE_SIZE:
             self._models.popitem(last=False)
+
+    def fitting(self, job_id: str) -> bool:
+        """A fit for the job is running (its passes have nothing to do until it ends)."""
+        running = self._fits.get(job_id)
+        return running is not None and not running.done()
 
     def ensure(self, db, job_id: str) -> TrainedMetaModel | None:
         """The job's model if its current generation is complete and needs it (else None).

@@ -16,12 +16,7 @@ from pathlib import Path
 import pytest
 
 from analysis.report.html import REPORT_SECTIONS
-from analysis.validation.case import (
-    QUICK_CVS,
-    REDUCED_CVS,
-    REDUCED_OPTIMIZER,
-    VALIDATION_MANEUVERS,
-)
+from analysis.validation.case import QUICK_CVS, VALIDATION_MANEUVERS
 from analysis.validation.compare import NRMS_TOLERANCE
 from sim.omc import get_omc
 from tests.paths import MF61_TIR
@@ -52,10 +47,11 @@ def quick(tmp_path_factory) -> dict:
 
 @pytest.fixture(scope="module")
 def quick_surrogate(tmp_path_factory) -> dict:
-    """The quick validation, meta-model-assisted, on a small DoE (the CI budget)."""
+    """The quick validation, meta-model-assisted (least squares, the model in the Jacobians;
+    the default DoE of 128: a smaller one leaves the gate no whole maneuver here)."""
     out = tmp_path_factory.mktemp("validate-surrogate") / "out"
     res, wall = _run(["validate", "--tire", str(MF61_TIR), "--out", str(out), "--quick",
-                      "--surrogate", "--doe-size", "48", "--quiet"], REPO, 400)  # fmt: skip
+                      "--surrogate", "--quiet"], REPO, 400)  # fmt: skip
     assert res.returncode == 0, res.stderr[-2000:]
     return {"out": out, "wall": wall, "result": json.loads((out / "result.json").read_text())}
 
@@ -130,33 +126,60 @@ def test_quick_validation_reaches_one_percent_within_three_minutes(quick):
     assert r["evaluations"] < 1500, r["evaluations"]
 
 
-def test_surrogate_quick_validation_simulates_less(quick_surrogate):
-    """``--surrogate`` (a population search over the eight reduced CVs, ADR 0013): its
-    generations with fewer full simulations than the same search unassisted (the DoE
-    included); the best design is a simulated one, and the result
-    carries its actual error beside the meta-model's claim; it too moves the generic base
-    most of the way."""
+def test_surrogate_quick_validation_uses_the_model_in_the_jacobians(quick_surrogate):
+    """``--quick --surrogate``: least squares over the quick CVs started from the DoE; the gate
+    accepted whole maneuvers, so those criteria's Jacobian rows came from the meta-model (the
+    designs simulated for the others only) and the steps were simulated in full; the best
+    design is a simulated one, and the result carries its actual error beside the model's
+    claim."""
     r = quick_surrogate["result"]
     sur = r["surrogate"]
-    plain = REDUCED_OPTIMIZER["settings"]  # the population search it assists (8 CVs)
-    assert set(r["cvs"]) == set(REDUCED_CVS)
-    assert r["status"] == "COMPLETED" and sur["settings"]["doe_size"] == 48
-    assert sur["surrogate_omc"], "the gate accepted nothing"
-    budget = plain["popsize"] * plain["max_generations"]  # what it would simulate unassisted
-    assert sur["real_evaluations"] < budget, (sur, budget)
-    assert r["generations"] == plain["max_generations"] + 1  # the DoE
+    assert set(r["cvs"]) == set(QUICK_CVS)
+    assert r["status"] == "COMPLETED" and sur["settings"]["doe_size"] == 128
+    assert sur["surrogate_omc"], "the gate accepted no whole maneuver"
+    groups = {get_omc(n).maneuver for n in sur["surrogate_omc"]}
+    assert not groups & {get_omc(n).maneuver for n in sur["real_omc"]}
+    hist = sur["history"][1:]
+    modelled = [h for h in hist if h.get("mode") == "jacobian-model"]
+    assert modelled and all(h["partial"] == h["modeled"] > 0 for h in modelled)
+    assert sur["partial_evaluations"] == sum(h["partial"] for h in modelled)
+    assert sur["real_evaluations"] == 128 + sum(h["full"] for h in hist)
     assert r["best_error"] == sur["actual_error"]
     assert math.isfinite(sur["metamodel_error"])
     assert math.isclose(sum(r["maneuver_errors"].values()), r["best_error"], rel_tol=1e-9)
-    assert r["best_error"] < 0.2 * _base_error(r), r["best_error"]
 
 
-@pytest.mark.xfail(strict=True, reason="issue 8 open: the population search over the eight "
-                   "reduced CVs ends near 12 %, with or without the meta-model (floor of the "
-                   "reduced set); see docs/adr/0014-least-squares-strategy.md")  # fmt: skip
 def test_surrogate_quick_validation_reaches_one_percent(quick_surrogate):
-    """Issue 8's must-show: the surrogate-assisted quick case ends below 1 % actual error."""
-    assert quick_surrogate["result"]["surrogate"]["actual_error"] < 1.0
+    """Issue 8's must-show: the surrogate-assisted quick case ends below 1 % actual error,
+    verified by the real simulator (the best is a simulated design; the report re-simulates
+    it for the signals), with fewer real simulations than the plain GA: a GA given as many
+    simulations (same targets, weights and ranges) stays above 1 %."""
+    from analysis.surrogate_optimization import SimulatorEvaluator, plain_optimize
+    from analysis.validation.case import neutral_base_text
+    from ga import DesignSpace, Objective
+    from sim.tire.cv_catalogue import default_bounds
+    from sim.tire.tir_io import parse_tir, read_tir
+
+    r = quick_surrogate["result"]
+    sur = r["surrogate"]
+    assert sur["actual_error"] < 1.0 and r["best_error"] == sur["actual_error"]
+    assert all(v < 1.0 for v in r["maneuver_errors"].values()), r["maneuver_errors"]
+    assert r["validation"]["passed"] is True
+    spent = sur["real_evaluations"] + sur["partial_evaluations"]
+    table = r["omc_table"]
+    objective = Objective.create(
+        [t["target"] for t in table], [t["weight"] for t in table],
+        [t["range"] for t in table], [t["omc"] for t in table],
+    )  # fmt: skip
+    cvs = list(QUICK_CVS)
+    space = DesignSpace.from_bounds(cvs, *default_bounds(cvs))
+    base = parse_tir(neutral_base_text(read_tir(MF61_TIR))).to_batch()
+    ev = SimulatorEvaluator(base, cvs, list(VALIDATION_MANEUVERS))
+    ga = plain_optimize(objective, space, ev, "ga", {
+        "pop0": 24, "pop_min": 24, "max_generations": math.ceil(spent / 24),
+        "target_error": 1.0, "derivative_tol": 0.0}, seed=0)  # fmt: skip
+    assert ga.real_evaluations >= spent
+    assert ga.actual_error > 1.0, (ga.actual_error, spent)
 
 
 def test_quick_validation_runs_within_three_minutes(quick):

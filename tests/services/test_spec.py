@@ -82,7 +82,6 @@ def test_valid_spec_fills_catalogue_bounds_and_objective():
         ({"optimizer": {"strategy": "simplex"}}, "strategy"),
         ({"optimizer": {"strategy": "lsq", "settings": {"fd_step": 0}}}, "fd_step"),
         ({"optimizer": {"strategy": "lsq", "settings": {"norm": "l3"}}}, "norm"),
-        ({"optimizer": {"strategy": "lsq", "surrogate": {}}}, "surrogate: the meta-model ranks"),
         ({"optimizer": {"surrogate": {"doe_size": 8}}}, "optimizer.surrogate.doe_size"),
         ({"optimizer": {"surrogate": {"model": "svm"}}}, "optimizer.surrogate.model"),
         ({"optimizer": {"surrogate": {"tau_min": 2}}}, "optimizer.surrogate.tau_min"),

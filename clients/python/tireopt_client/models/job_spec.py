@@ -39,8 +39,9 @@ class JobSpec:
             name (None | str | Unset):
             optimizer (OptimizerSpec | Unset): ``strategy`` (ga | cmaes | de | lsq) and its settings (GA names as in
                 ``ga.settings``);
-                ``surrogate`` switches on the meta-model-assisted loop (:class:`SurrogateSpec`), which
-                ranks populations and so needs a population strategy (not ``lsq``).
+                ``surrogate`` switches on the meta-model-assisted loop (:class:`SurrogateSpec`): with a
+                population strategy the meta-model ranks each generation, with ``lsq`` it supplies the
+                Jacobian rows of the criteria it is trusted with (the DoE then starts the run).
             seed (int | Unset):  Default: 0.
             study (None | StudySpec | Unset):
             targets (list[Target] | None | Unset):

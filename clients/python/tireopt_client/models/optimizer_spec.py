@@ -19,8 +19,9 @@ T = TypeVar("T", bound="OptimizerSpec")
 @_attrs_define
 class OptimizerSpec:
     """``strategy`` (ga | cmaes | de | lsq) and its settings (GA names as in ``ga.settings``);
-    ``surrogate`` switches on the meta-model-assisted loop (:class:`SurrogateSpec`), which
-    ranks populations and so needs a population strategy (not ``lsq``).
+    ``surrogate`` switches on the meta-model-assisted loop (:class:`SurrogateSpec`): with a
+    population strategy the meta-model ranks each generation, with ``lsq`` it supplies the
+    Jacobian rows of the criteria it is trusted with (the DoE then starts the run).
 
         Attributes:
             settings (OptimizerSpecSettings | Unset):
