@@ -129,3 +129,37 @@ def test_needs_the_objective_and_the_omc():
         LeastSquaresOptimizer(SPACE, _objective(), {"fd_step": 0.5})
     with pytest.raises(ValueError, match=r"settings\.simplex"):
         LeastSquaresOptimizer(SPACE, _objective(), {"simplex": 1})
+
+
+def test_assistance_hooks_start_centre_and_refresh():
+    """``use_initial_designs`` makes given designs generation 0 (its best the centre, with its
+    told OMC), ``refresh_jacobian`` after a failed step asks the same centre's Jacobian again
+    with the damping just tried, and both survive the JSON state; misuse is named."""
+    opt = LeastSquaresOptimizer(SPACE, _objective(), {"target_error": 0.0}, 0)
+    with pytest.raises(RuntimeError, match="centre"):
+        opt.centre()
+    with pytest.raises(ValueError, match="designs"):
+        opt.use_initial_designs(np.zeros((2, 3)))
+    X0 = SPACE.from_unit(np.random.default_rng(0).random((8, SPACE.dim)))
+    opt.use_initial_designs(X0)
+    np.testing.assert_allclose(opt.ask(), X0, rtol=1e-12)
+    opt.tell(omc=curved(X0))
+    best = int(np.argmin(_objective().with_ranges_from(curved(X0)).error(curved(X0))))
+    x_c, o_c = opt.centre()
+    np.testing.assert_allclose(x_c, X0[best], rtol=1e-12)
+    np.testing.assert_array_equal(o_c, curved(X0)[best])
+    with pytest.raises(RuntimeError, match="generation 0"):
+        opt.use_initial_designs(X0)
+    with pytest.raises(RuntimeError, match="failed"):
+        opt.refresh_jacobian()
+    J = opt.ask()
+    opt.tell(omc=curved(J))  # the Jacobian
+    lam = opt.lam
+    steps = opt.ask()
+    bad = np.full((len(steps), 6), 1e6)  # every candidate far worse: the step fails
+    opt.tell(omc=bad)
+    assert opt.step_failed and opt.phase == "step" and opt.lam > lam
+    opt = optimizer_from_json(json.loads(opt.to_json()))
+    opt.refresh_jacobian()
+    assert opt.phase == "jacobian" and opt.lam == lam
+    np.testing.assert_allclose(opt.ask(), J, rtol=1e-12)  # the same centre's designs

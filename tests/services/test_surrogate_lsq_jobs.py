@@ -26,7 +26,7 @@ LSQ_SPEC = {
     "optimizer": {
         "strategy": "lsq",
         "surrogate": SURROGATE,
-        "settings": {"max_generations": 12, "target_error": 0.0},
+        "settings": {"max_generations": 8, "target_error": 0.0},
     },
 }
 
