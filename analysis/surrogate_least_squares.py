@@ -68,6 +68,22 @@ MIN_GAIN = 0.2
 MAX_DISAGREEMENT = 0.25
 
 
+def step_gain(opt: LeastSquaresOptimizer, merit_before: float) -> float:
+    """The fraction of the centre's merit ``merit_before`` that the step just told removed
+    (0 if it failed: the centre stayed)."""
+    return 0.0 if opt.step_failed else (merit_before - opt.centre_merit()) / merit_before
+
+
+def modelled_omc(metamodel: TrainedMetaModel, opt: LeastSquaresOptimizer, X: np.ndarray,
+                 names: Sequence[str], sur: Sequence[str]) -> np.ndarray:  # fmt: skip
+    """``(n, len(sur))`` told values of the surrogate OMC ``sur`` at Jacobian designs ``X``:
+    the centre's simulated values plus the model's change, ``o_c + m(X) − m(x_c)`` (``names``:
+    the objective's OMC, the order of ``o_c``)."""
+    x_c, o_c = opt.centre()
+    cols = [list(names).index(n) for n in sur]
+    return o_c[cols] + metamodel.predict(X, sur) - metamodel.predict(x_c[None, :], sur)
+
+
 def slope_disagreement(metamodel: TrainedMetaModel, objective: Objective, X: np.ndarray,
                        O: np.ndarray, x_c: np.ndarray, o_c: np.ndarray,
                        names: Sequence[str]) -> float:  # fmt: skip
@@ -181,8 +197,7 @@ def surrogate_least_squares(
                 ledger.partial += n
                 ledger.charge(n, real)
             t0 = time.perf_counter()
-            x_c, o_c = opt.centre()
-            O[:, si] = o_c[si] + metamodel.predict(X, sur) - metamodel.predict(x_c[None, :], sur)
+            O[:, si] = modelled_omc(metamodel, opt, X, names, sur)
             model_s += time.perf_counter() - t0
             opt.tell(fitness=np.full(n, opt.best_error), omc=O)  # no modelled row is a best
             model_rows = True
@@ -190,7 +205,7 @@ def surrogate_least_squares(
                                                math.nan, 0, n if real else 0, ledger.best_error,
                                                math.nan, len(sur)))  # fmt: skip
             continue
-        merit = float(np.sum(np.abs(opt.r_c))) if phase == "step" else math.nan
+        merit = opt.centre_merit() if phase == "step" else math.nan
         centre = opt.centre() if phase == "jacobian" and sur else None
         O = np.asarray(real_eval(X, names), dtype=float)
         ledger.charge(n, names)
@@ -205,13 +220,11 @@ def surrogate_least_squares(
                 disagreement = slope_disagreement(metamodel, objective, X, O, *centre, sur)
                 model_s += time.perf_counter() - t0
                 simulate_next = not disagreement <= max_disagreement
-        elif phase == "step" and model_rows and not opt.done:
-            gain = 0.0 if opt.step_failed else (merit - float(np.sum(np.abs(opt.r_c)))) / merit
-            if gain < min_gain:  # the model's slope fell short: simulate the next Jacobian
-                simulate_next, mode = True, "fallback"
-                fallbacks += 1
-                if opt.step_failed:
-                    opt.refresh_jacobian()
+        elif phase == "step" and model_rows and not opt.done and step_gain(opt, merit) < min_gain:
+            simulate_next, mode = True, "fallback"  # the model's slope fell short
+            fallbacks += 1
+            if opt.step_failed:
+                opt.refresh_jacobian()
         history.append(SurrogateGeneration(opt.generation - 1, mode, n, 0, math.nan, n, 0,
                                            ledger.best_error, math.nan, len(sur)))  # fmt: skip
     return _final(opt, ledger, metamodel, objective, names, real_eval, history, fallbacks, 0,

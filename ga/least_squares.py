@@ -242,6 +242,12 @@ class LeastSquaresOptimizer(Optimizer):
             raise RuntimeError("centre: generation 0 has not been told")
         return self.space.from_unit(self.u_c[None, :])[0], self.o_c.copy()
 
+    def centre_merit(self) -> float:
+        """The centre's merit (Σ|r| or Σ r², what a step must lower)."""
+        if self.r_c is None:
+            raise RuntimeError("centre_merit: generation 0 has not been told")
+        return float(self._merit(self.r_c))
+
     def refresh_jacobian(self) -> None:
         """After a failed step: a new Jacobian at the same centre next (told by the caller,
         e.g. by simulation where the last one came from a model), then the step again with

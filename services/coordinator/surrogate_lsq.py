@@ -26,6 +26,7 @@ The chain of decisions is carried by the generations themselves: each new genera
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -67,13 +68,13 @@ def modeled_jacobian(job: Job, gen: Generation, rows: list[Individual], omc: np.
                      model: TrainedMetaModel, opt) -> np.ndarray:  # fmt: skip
     """A Jacobian generation's told OMC: the simulated real OMC, ``o_c + m(x) − m(x_c)`` for
     the surrogate OMC; the rows become MODELED with their mixed OMC and ``Err_meta``."""
+    from analysis.surrogate_least_squares import modelled_omc
+
     sur = job.context["surrogate"]["surrogate_omc"]
     names = list(job.objective["names"])
-    cols = [names.index(n) for n in sur]
     X = np.array([r.genome for r in rows], dtype=float)
-    x_c, o_c = opt.centre()
     told = omc.copy()
-    told[:, cols] = o_c[cols] + model.predict(X, sur) - model.predict(x_c[None, :], sur)
+    told[:, [names.index(n) for n in sur]] = modelled_omc(model, opt, X, names, sur)
     e_meta = objective_of(job.objective).error(told)
     modeled = 0
     for r, e, o in zip(rows, e_meta, told, strict=True):
@@ -96,7 +97,7 @@ class Assist:
     @classmethod
     def before(cls, gen: Generation, opt) -> Assist:
         """Read before ``opt.tell``."""
-        merit = float(np.sum(np.abs(opt.r_c))) if opt.phase == "step" else float("nan")
+        merit = opt.centre_merit() if opt.phase == "step" else math.nan
         centre = opt.centre() if opt.phase == "jacobian" and opt.o_c is not None else None
         return cls(gen, merit, centre)
 
@@ -108,6 +109,7 @@ class Assist:
             MAX_DISAGREEMENT,
             MIN_GAIN,
             slope_disagreement,
+            step_gain,
         )
 
         mine = self.gen.surrogate or {}
@@ -118,13 +120,12 @@ class Assist:
             X = np.array([r.genome for r in rows], dtype=float)
             d = slope_disagreement(model, objective_of(job.objective), X, omc, *self.centre, sur)
             trusted = bool(d <= MAX_DISAGREEMENT)
-            self.gen.surrogate = {**mine, "disagreement": None if d != d else d}
+            self.gen.surrogate = {**mine, "disagreement": d if math.isfinite(d) else None}
             return next_generation(job.context, opt, trusted)
         if phase in (PARTIAL, MODELED):  # the step it feeds had model rows
             return next_generation(job.context, opt, trusted, model_rows=True)
-        if mine.get("model_rows") and self.merit == self.merit:  # a step from model rows
-            gain = 0.0 if opt.step_failed else (
-                (self.merit - float(np.sum(np.abs(opt.r_c)))) / self.merit)  # fmt: skip
+        if mine.get("model_rows") and math.isfinite(self.merit):  # a step from model rows
+            gain = step_gain(opt, self.merit)
             if gain < MIN_GAIN:
                 self.gen.surrogate = {**mine, "mode": FALLBACK, "gain": gain}
                 if opt.step_failed:

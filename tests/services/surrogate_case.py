@@ -12,11 +12,14 @@ database, executor, phase rows or batching.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
+from sqlalchemy import select
 
-from services.db.models import Generation, Job
+from services.db.models import Generation, Individual, Job, JobEvent
+from services.jobs import create_job
 from services.spec import JobSpec, resolve_spec
 from tests.paths import MF61_TIR, MF62_TIR
 
@@ -41,11 +44,31 @@ SPEC = {
 }
 
 
-def library_run(data: dict):
-    """The same case through ``sim``/``analysis`` only (the independent reference)."""
+@dataclass(frozen=True)
+class LibraryCase:
+    """A surrogate spec resolved and simulated without the service: its DoE and model."""
+
+    spec: JobSpec
+    ctx: dict
+    vehicle: object  # VehicleParameters
+    base: object  # MFParameterBatch
+    objective: object  # ga.base.Objective, targets from the target tire, no ranges
+    X: np.ndarray  #: the DoE (SI)
+    Y: np.ndarray  #: its simulated OMC
+    model: object  # TrainedMetaModel
+
+    def evaluator(self):
+        from analysis.surrogate_optimization import SimulatorEvaluator
+
+        return SimulatorEvaluator(self.base, self.ctx["cv_names"], self.ctx["maneuvers"],
+                                  self.vehicle)  # fmt: skip
+
+
+def library_case(data: dict) -> LibraryCase:
+    """The DoE simulated by ``sim.evaluate`` and the model fitted by
+    ``analysis.metamodel.fit_metamodel``: what the service builds from its rows."""
     from analysis.metamodel import fit_metamodel
     from analysis.studies import sample
-    from analysis.surrogate_optimization import SimulatorEvaluator, surrogate_optimize
     from ga.base import Objective
     from sim.evaluation import evaluate
     from sim.maneuvers.runner import resolve
@@ -65,15 +88,76 @@ def library_run(data: dict):
     Y = evaluate(X, base, vehicle, maneuvers, names, cv_names=ctx["cv_names"]).omc
     model = fit_metamodel(X, Y, ctx["cv_names"], names, kind=sur.model, lb=ctx["lb"],
                           ub=ctx["ub"], k=sur.folds, seed=spec.seed)  # fmt: skip
-    objective = Objective.create(target.omc[0], names=names)
+    return LibraryCase(spec, ctx, vehicle, base, Objective.create(target.omc[0], names=names),
+                       X, Y, model)  # fmt: skip
+
+
+def library_run(data: dict):
+    """The same case through ``sim``/``analysis`` only (the independent reference)."""
+    from analysis.surrogate_optimization import surrogate_optimize
+
+    case = library_case(data)
+    spec, sur = case.spec, case.spec.optimizer.surrogate
     res = surrogate_optimize(
-        objective, spec.design_space(), model,
-        SimulatorEvaluator(base, ctx["cv_names"], ctx["maneuvers"], vehicle),
+        case.objective, spec.design_space(), case.model, case.evaluator(),
         spec.optimizer.strategy, spec.optimizer.settings, spec.seed,
         top_k_frac=sur.top_k_frac, min_top_k=sur.min_top_k, tau_min=sur.tau_min,
     )  # fmt: skip
-    doe_err = objective.with_ranges_from(Y).error(Y)
-    return res, model, doe_err
+    doe_err = case.objective.with_ranges_from(case.Y).error(case.Y)
+    return res, case.model, doe_err
+
+
+def submit(db, settings, data: dict) -> str:
+    """Create the job of spec ``data`` for user 1; its id."""
+    with db.transaction() as s:
+        return create_job(s, 1, JobSpec.model_validate(data), settings).id
+
+
+def crash_and_resume(db, settings, job_id: str, generation: int, phase: str | None = None) -> str:
+    """Run a coordinator until ``generation`` (in ``phase``, if given) has a leased row, kill
+    it (its local pool, the model and the in-flight batches are gone), then finish the job
+    with a new coordinator and pool; the final status."""
+    from services.coordinator import Coordinator
+    from services.executors import LocalExecutor
+    from services.states import IndividualStatus
+
+    first = LocalExecutor(2)
+    coord = Coordinator(db, first, settings)
+    coord.start()
+    for _ in range(4000):
+        coord.run_once()
+        with db.transaction() as s:
+            gen = s.scalars(select(Generation).where(
+                Generation.job_id == job_id, Generation.number == generation)).first()  # fmt: skip
+            leased = s.scalars(select(Individual).where(
+                Individual.job_id == job_id, Individual.generation == generation,
+                Individual.status == IndividualStatus.LEASED)).first()  # fmt: skip
+        if gen is not None and leased is not None and (
+                phase is None or gen.surrogate.get("phase") == phase):  # fmt: skip
+            break
+        first.wait(0.02)
+    else:
+        pytest.fail(f"generation {generation} ({phase or 'any phase'}) was never dispatched")
+    first.close()  # the crash
+    second = LocalExecutor(2)
+    try:
+        return Coordinator(db, second, settings).run_until_finished(job_id, timeout_s=300)
+    finally:
+        second.close()
+
+
+def load(db, job_id: str) -> tuple[Job, list[Individual], list[Generation], list[JobEvent]]:
+    """The job, its rows and generations in order, and its events (detached)."""
+    with db.transaction() as s:
+        job = s.get(Job, job_id)
+        rows = list(s.scalars(select(Individual).where(Individual.job_id == job_id)
+                              .order_by(Individual.generation, Individual.index)))  # fmt: skip
+        gens = list(s.scalars(select(Generation).where(Generation.job_id == job_id)
+                              .order_by(Generation.number)))  # fmt: skip
+        events = list(s.scalars(select(JobEvent).where(JobEvent.job_id == job_id)
+                                .order_by(JobEvent.seq)))  # fmt: skip
+        s.expunge_all()
+    return job, rows, gens, events
 
 
 def assert_matches_library(job: Job, gens: list[Generation], reference) -> None:

@@ -14,11 +14,8 @@ import pytest
 from sqlalchemy import select
 
 from services.coordinator import Coordinator
-from services.db.models import Generation, Individual, Job, JobEvent
+from services.db.models import Generation, Individual, Job
 from services.evaluation import BatchResult
-from services.executors import LocalExecutor
-from services.jobs import create_job
-from services.spec import JobSpec
 from services.states import IndividualStatus, JobStatus
 from tests.services.surrogate_case import (
     BRAKING,
@@ -26,8 +23,11 @@ from tests.services.surrogate_case import (
     SPEC,
     SURROGATE,
     assert_matches_library,
+    crash_and_resume,
     library_run,
+    submit,
 )
+from tests.services.surrogate_case import load as _load
 
 
 @pytest.fixture(scope="module")
@@ -36,21 +36,7 @@ def reference():
 
 
 def _submit(db, settings, data=SPEC) -> str:
-    with db.transaction() as s:
-        return create_job(s, 1, JobSpec.model_validate(data), settings).id
-
-
-def _load(db, job_id):
-    with db.transaction() as s:
-        job = s.get(Job, job_id)
-        rows = list(s.scalars(select(Individual).where(Individual.job_id == job_id)
-                              .order_by(Individual.generation, Individual.index)))  # fmt: skip
-        gens = list(s.scalars(select(Generation).where(Generation.job_id == job_id)
-                              .order_by(Generation.number)))  # fmt: skip
-        events = list(s.scalars(select(JobEvent).where(JobEvent.job_id == job_id)
-                                .order_by(JobEvent.seq)))  # fmt: skip
-        s.expunge_all()
-    return job, rows, gens, events
+    return submit(db, settings, data)
 
 
 def test_surrogate_job_takes_the_library_decisions(service, executor, reference):
@@ -126,29 +112,7 @@ def test_crash_mid_check_refits_the_model_and_ends_the_same(service, reference):
     no model in memory, refits it from the stored DoE and takes the same decisions."""
     db, settings = service
     job_id = _submit(db, settings)
-    first = LocalExecutor(2)
-    coord = Coordinator(db, first, settings)
-    coord.start()
-    for _ in range(4000):
-        coord.run_once()
-        with db.transaction() as s:
-            gen = s.scalars(select(Generation).where(
-                Generation.job_id == job_id, Generation.number == 2)).first()  # fmt: skip
-            phase = None if gen is None else gen.surrogate.get("phase")
-            leased = s.scalars(select(Individual).where(
-                Individual.job_id == job_id, Individual.generation == 2,
-                Individual.status == IndividualStatus.LEASED)).first()  # fmt: skip
-        if phase == "check" and leased is not None:
-            break
-        first.wait(0.02)
-    else:
-        pytest.fail("generation 2's check was never dispatched")
-    first.close()  # the crash: the model and the in-flight batches are gone
-    second = LocalExecutor(2)
-    try:
-        status = Coordinator(db, second, settings).run_until_finished(job_id, timeout_s=300)
-    finally:
-        second.close()
+    status = crash_and_resume(db, settings, job_id, generation=2, phase="check")
     job, rows, gens, _events = _load(db, job_id)
     assert status == JobStatus.COMPLETED, job.error_message
     assert_matches_library(job, gens, reference)

@@ -11,15 +11,19 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from sqlalchemy import select
 
 from services.coordinator import Coordinator
-from services.db.models import Generation, Individual, Job
-from services.executors import LocalExecutor
-from services.jobs import create_job
-from services.spec import JobSpec, resolve_spec
 from services.states import IndividualStatus, JobStatus
-from tests.services.surrogate_case import BRAKING, RAMP, SPEC, SURROGATE
+from tests.services.surrogate_case import (
+    BRAKING,
+    RAMP,
+    SPEC,
+    SURROGATE,
+    crash_and_resume,
+    library_case,
+    load,
+    submit,
+)
 
 LSQ_SPEC = {
     **SPEC,
@@ -33,50 +37,21 @@ LSQ_SPEC = {
 
 @pytest.fixture(scope="module")
 def reference():
-    """The library run: the DoE simulated by ``sim.evaluate``, the model fitted on it."""
-    from analysis.metamodel import fit_metamodel
-    from analysis.studies import sample
+    """The library run on the DoE and model the service builds from its rows."""
     from analysis.surrogate_least_squares import surrogate_least_squares
-    from analysis.surrogate_optimization import SimulatorEvaluator
-    from ga.base import Objective
-    from sim.evaluation import evaluate
-    from sim.maneuvers.runner import resolve
-    from sim.tire.parameters import MFParameterBatch
-    from sim.vehicle.parameters import VehicleParameters
 
-    spec = JobSpec.model_validate(LSQ_SPEC)
-    ctx = resolve_spec(spec, lambda _id: None)
-    vehicle = VehicleParameters.model_validate(ctx["vehicle"])
-    maneuvers = resolve([(n, s) for n, s in ctx["maneuvers"]])
-    names = ctx["omc"]
-    target = evaluate(MFParameterBatch.from_dict(ctx["target_tire"]["parameters"]), None,
-                      vehicle, maneuvers, names)  # fmt: skip
-    base = MFParameterBatch.from_dict(ctx["base_tire"]["parameters"])
-    X = sample("metamodel", ctx["lb"], ctx["ub"], SURROGATE["doe_size"], spec.seed)
-    Y = evaluate(X, base, vehicle, maneuvers, names, cv_names=ctx["cv_names"]).omc
-    model = fit_metamodel(X, Y, ctx["cv_names"], names, kind="gp", lb=ctx["lb"], ub=ctx["ub"],
-                          k=5, seed=spec.seed)  # fmt: skip
-    return surrogate_least_squares(
-        Objective.create(target.omc[0], names=names), spec.design_space(), model,
-        SimulatorEvaluator(base, ctx["cv_names"], ctx["maneuvers"], vehicle),
-        spec.optimizer.settings, spec.seed,
-    )  # fmt: skip
+    case = library_case(LSQ_SPEC)
+    return surrogate_least_squares(case.objective, case.spec.design_space(), case.model,
+                                   case.evaluator(), case.spec.optimizer.settings,
+                                   case.spec.seed)  # fmt: skip
 
 
 def _submit(db, settings) -> str:
-    with db.transaction() as s:
-        return create_job(s, 1, JobSpec.model_validate(LSQ_SPEC), settings).id
+    return submit(db, settings, LSQ_SPEC)
 
 
 def _load(db, job_id):
-    with db.transaction() as s:
-        job = s.get(Job, job_id)
-        rows = list(s.scalars(select(Individual).where(Individual.job_id == job_id)
-                              .order_by(Individual.generation, Individual.index)))  # fmt: skip
-        gens = list(s.scalars(select(Generation).where(Generation.job_id == job_id)
-                              .order_by(Generation.number)))  # fmt: skip
-        s.expunge_all()
-    return job, rows, gens
+    return load(db, job_id)[:3]
 
 
 def _assert_matches_library(job, rows, gens, ref) -> None:
@@ -120,28 +95,7 @@ def test_crash_mid_job_refits_the_model_and_ends_the_same(service, reference):
     rows, and takes the same decisions."""
     db, settings = service
     job_id = _submit(db, settings)
-    first = LocalExecutor(2)
-    coord = Coordinator(db, first, settings)
-    coord.start()
-    for _ in range(4000):
-        coord.run_once()
-        with db.transaction() as s:
-            gen = s.scalars(select(Generation).where(
-                Generation.job_id == job_id, Generation.number == 3)).first()  # fmt: skip
-            leased = s.scalars(select(Individual).where(
-                Individual.job_id == job_id, Individual.generation == 3,
-                Individual.status == IndividualStatus.LEASED)).first()  # fmt: skip
-        if gen is not None and leased is not None:
-            break
-        first.wait(0.02)
-    else:
-        pytest.fail("generation 3 was never dispatched")
-    first.close()
-    second = LocalExecutor(2)
-    try:
-        status = Coordinator(db, second, settings).run_until_finished(job_id, timeout_s=300)
-    finally:
-        second.close()
+    status = crash_and_resume(db, settings, job_id, generation=3)
     job, rows, gens = _load(db, job_id)
     assert status == JobStatus.COMPLETED, job.error_message
     _assert_matches_library(job, rows, gens, reference)
