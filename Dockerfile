@@ -13,8 +13,9 @@ ENV PYTHONDONTWRITEBYTECODE=1 \
 
 WORKDIR /app
 
-# Only what the package needs (pyproject's packages plus the Alembic migrations).
-COPY pyproject.toml README.md ./
+# Only what the package needs (pyproject's packages plus the Alembic migrations), and the
+# lock of the exact dependency set the tests ran with (`make lock`).
+COPY pyproject.toml README.md requirements.lock ./
 COPY sim/ sim/
 COPY ga/ ga/
 COPY services/ services/
@@ -23,8 +24,9 @@ COPY api/ api/
 COPY analysis/ analysis/
 COPY migrations/ migrations/
 
-# The package with its dependencies, and Flower for the optional `monitoring` profile.
-RUN pip install . "flower>=2.0,<3" \
+# The package with its dependencies at the tested versions (the lock as constraints: the
+# test tools it also holds are not installed), and Flower for the `monitoring` profile.
+RUN pip install --constraint requirements.lock . "flower>=2.0,<3" \
     && python -c "import services.db.migrate as m; assert m.MIGRATIONS_DIR.joinpath('env.py').is_file(), m.MIGRATIONS_DIR"
 
 # Never run as root; the service's state lives in PostgreSQL and Redis, not in the container.

@@ -5,15 +5,32 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 OUT    ?= out/demo
 
-.PHONY: demo test lint bench bench-sim race convergence docs clean venv
+LOCK   := requirements.lock
+
+.PHONY: demo test lint lock bench bench-sim race convergence docs clean venv
 
 venv: $(STAMP)
 
-$(STAMP): pyproject.toml
+## the venv holds exactly the locked, tested set ($(LOCK)), then this package (no deps)
+$(STAMP): pyproject.toml $(LOCK)
 	@$(PYTHON) -m venv $(VENV) || { echo "python3 -m venv failed: on Debian run 'apt-get install -y python3-venv'"; exit 1; }
-	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[test]'
+	$(BIN)/pip install --quiet --requirement $(LOCK)
+	$(BIN)/pip install --quiet --no-deps --no-build-isolation --editable .
+	$(BIN)/pip check
 	@touch $(STAMP)
+
+## lock: re-resolve pyproject.toml's ranges (with the test extras) in a fresh venv and write
+## the exact set to $(LOCK); run `make test` after it, and commit the lock only if it passes
+lock:
+	rm -rf .lock-venv
+	$(PYTHON) -m venv .lock-venv
+	.lock-venv/bin/pip install --quiet --upgrade pip setuptools wheel
+	.lock-venv/bin/pip install --quiet --editable '.[test]'
+	{ echo "# The exact dependency set the tests ran with: \`make lock\` (pip freeze of a fresh venv"; \
+	  echo "# with pyproject.toml's ranges and the test extras), Python $$(.lock-venv/bin/python -c 'import platform; print(platform.python_version(), platform.machine())')."; \
+	  echo "# make demo / make test / CI install it (--requirement), the Dockerfile as constraints."; \
+	  .lock-venv/bin/pip freeze --all --exclude-editable; } > $(LOCK)
+	rm -rf .lock-venv
 
 ## demo: show a shared tire, then a short optimization reproducing its OMC (embedded default)
 demo: $(STAMP)
@@ -21,12 +38,15 @@ demo: $(STAMP)
 	$(BIN)/tireopt optimize examples/demo_job.json --out $(OUT)/optimize
 
 ## test: lint + the whole test suite (2 xdist workers; a test file stays on one worker, so
-## its module fixtures -- servers, shared state -- are made once and its tests run in order)
+## its module fixtures -- servers, shared state -- are made once and its tests run in order).
+## The two workers are the parallelism: each computes on one numba thread (two OpenMP threads
+## per worker would spin-wait for a core the other worker holds). Tests of the deployment's
+## thread handling start their processes without the variable (test_cold_start, distributed).
 test: $(STAMP)
 	bash scripts/ensure_services.sh
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
-	$(BIN)/pytest -q -n 2 --dist loadfile --durations=25
+	NUMBA_NUM_THREADS=1 $(BIN)/pytest -q -n 2 --dist loadfile --durations=25
 
 lint: $(STAMP)
 	$(BIN)/ruff check . && $(BIN)/ruff format --check .
@@ -50,4 +70,4 @@ docs: $(STAMP)
 	$(BIN)/python -m analysis.vehicle_doc docs
 
 clean:
-	rm -rf $(VENV) out .pytest_cache .ruff_cache *.egg-info
+	rm -rf $(VENV) .lock-venv out .pytest_cache .ruff_cache *.egg-info

@@ -211,10 +211,10 @@ def job_spec(population: int, generations: int, maneuvers: str) -> dict:
 
 # ---------------------------------------------------------------------- warm-up
 def _warm_in_worker_env(spec: dict) -> None:
-    """Evaluate a few individuals with the workers' environment (fills the numba cache)."""
-    from services.executors.local import WORKER_ENV
+    """Evaluate a few individuals as a worker process does (fills the numba cache)."""
+    from services.executors.process_setup import limit_threads
 
-    os.environ.update(WORKER_ENV)
+    limit_threads(1)
     import numpy as np
 
     from services.evaluation import BatchRequest, evaluate_batch
@@ -509,9 +509,9 @@ class CeleryCluster:
         env.update(TIREOPT_BROKER_URL=self.redis.url, TIREOPT_DATABASE_URL=url,
                    PYTHONUNBUFFERED="1")  # fmt: skip
         if self.pin_threads:  # the workaround: numba reads it at import, before worker_command
-            from services.executors.local import WORKER_ENV
+            from services.executors.process_setup import thread_environment
 
-            env.update(WORKER_ENV)
+            env.update(thread_environment(1))
         for i in range(n):
             log = (self.workdir / f"worker{len(self.workers)}.log").open("ab")
             self.workers.append(subprocess.Popen(

@@ -67,6 +67,7 @@ import argparse
 import json
 import math
 import multiprocessing
+import os
 import sys
 import time
 import warnings
@@ -321,8 +322,11 @@ class PymooRun(Run):
 _WORKER: CurveFitProblem | None = None
 
 
-def _init_worker() -> None:
+def _init_worker(parent_pid: int) -> None:
     global _WORKER
+    from services.executors.process_setup import init_simulation_process
+
+    init_simulation_process(parent_pid)  # one compute thread, dies with the benchmark
     _WORKER = CurveFitProblem()
     _WORKER.evaluate(_WORKER.answer[None])  # warm-up
 
@@ -345,7 +349,8 @@ class Evaluator:
         self.pool = None
         if self.jobs > 1:  # spawn: numba's parallel kernel threads must not be forked
             ctx = multiprocessing.get_context("spawn")
-            self.pool = ProcessPoolExecutor(self.jobs, mp_context=ctx, initializer=_init_worker)
+            self.pool = ProcessPoolExecutor(self.jobs, mp_context=ctx, initializer=_init_worker,
+                                            initargs=(os.getpid(),))  # fmt: skip
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         if self.pool is None or x.shape[0] < 2 * self.jobs:

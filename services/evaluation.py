@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 import os
 import time
+import traceback
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Any
@@ -57,7 +58,7 @@ class BatchResult:
     reasons: list[str | None]
     eval_s: float
     worker: str = ""
-    error: str | None = None  #: the whole batch failed (an exception); rows stay leased
+    error: str | None = None  #: the whole batch raised: :func:`describe_exception`'s text
     scope: str | None = None  #: the request's; stored only on rows that still need it
 
 
@@ -131,11 +132,51 @@ def _evaluate_scope(
     return ev.status, ev.reasons, omc
 
 
+#: The project's root (paths in error messages are shown relative to it).
+_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _short_path(filename: str) -> str:
+    if "site-packages" + os.sep in filename:
+        return filename.split("site-packages" + os.sep, 1)[1]
+    if filename.startswith(_ROOT + os.sep):
+        return os.path.relpath(filename, _ROOT)
+    return filename
+
+
+def describe_exception(exc: BaseException, limit: int = 1000) -> str:
+    """``Type: message (at file:line in function)``: the exception and where it happened.
+
+    "Where" is the innermost frame of this project's code, and the innermost frame of all
+    when that is in a library (``…; raised in pydantic/main.py:…``). Multi-line messages
+    (pydantic's) are joined with "; " without their documentation links; the text is cut at
+    ``limit`` characters. This is what a failed job's ``error_message`` shows.
+    """
+    lines = [ln.strip() for ln in str(exc).splitlines()]
+    message = "; ".join(ln for ln in lines if ln and not ln.startswith("For further information"))
+    frames = traceback.extract_tb(exc.__traceback__)
+    own = [f for f in frames if _short_path(f.filename) != f.filename
+           and "site-packages" not in f.filename]  # fmt: skip
+    parts = []
+    if own:
+        parts.append(f"at {_short_path(own[-1].filename)}:{own[-1].lineno} in {own[-1].name}")
+    if frames and (not own or frames[-1] is not own[-1]):
+        f = frames[-1]
+        parts.append(f"raised in {_short_path(f.filename)}:{f.lineno} in {f.name}")
+    where = f" ({'; '.join(parts)})" if parts else ""
+    text = f"{type(exc).__name__}: {message}" if message else type(exc).__name__
+    if len(text) + len(where) > limit:
+        text = text[: max(0, limit - len(where) - 1)] + "…"
+    return text + where
+
+
 def evaluate_batch(request: BatchRequest) -> BatchResult:
     """Simulate the batch's genomes through the job's maneuvers in one ``sim.evaluate`` call.
 
     Individuals whose CVs are not realisable or whose simulation diverged or missed a
-    criterion come back ``INVALID`` with the reason (their missing OMC are ``None``).
+    criterion come back ``INVALID`` with the reason (their missing OMC are ``None``). An
+    exception anywhere (a bug, an import error, memory) is no such result: the batch comes
+    back with ``error`` set and no rows.
     """
     from sim.evaluation import STATUS_OK
 
@@ -148,11 +189,10 @@ def evaluate_batch(request: BatchRequest) -> BatchResult:
         names = scope_omc(request.context, request.scope)
         x = np.asarray(request.genomes, dtype=float).reshape(len(request.ids), -1)
         status, reasons, omc = _evaluate_scope(inp, x, names)
-    except Exception as exc:  # reported, the rows stay leased and are retried on expiry
+    except Exception as exc:  # never a result: retried, then the job FAILED with this text
         return BatchResult(
             request.job_id, request.generation, list(request.ids), [], [], [],
-            time.perf_counter() - t0, worker, f"{type(exc).__name__}: {exc}",
-            request.scope,
+            time.perf_counter() - t0, worker, describe_exception(exc), request.scope,
         )  # fmt: skip
     ok = status == STATUS_OK
     return BatchResult(

@@ -88,12 +88,17 @@ def create_local_job(spec: JobSpec, settings: Settings):
 
 
 def run_local_job(
-    db, job_id: str, settings: Settings, on_generation: Callable[[str, dict], None] | None = None
+    db,
+    job_id: str,
+    settings: Settings,
+    on_generation: Callable[[str, dict], None] | None = None,
+    on_failure: Callable[[str, dict], None] | None = None,
 ) -> LocalRun:
     """Run a created job to its end with the configured executor; the finished job's data.
 
     ``settings.executor``/``workers`` choose the executor; ``on_generation(job_id, info)`` is
-    called after each generation. The database is disposed of afterwards.
+    called after each generation, ``on_failure(job_id, {generation, error, retry})`` at once
+    when a batch raised. The database is disposed of afterwards.
     """
     from services.coordinator import Coordinator
     from services.db.models import Job
@@ -103,8 +108,9 @@ def run_local_job(
     t0 = time.perf_counter()
     try:
         coordinator = Coordinator(
-            db, executor, settings, job_ids=[job_id], on_generation=on_generation
-        )
+            db, executor, settings, job_ids=[job_id], on_generation=on_generation,
+            on_failure=on_failure,
+        )  # fmt: skip
         status = coordinator.run_until_finished(job_id)
     finally:
         executor.close()

@@ -7,9 +7,13 @@
   anything. Fitness events are
   appended in the same transaction once the job's error ranges are known.
 * :func:`claim_rows` is a worker's start of a batch: it takes over the rows that are still
-  leased to the queue (or whose lease expired), counts the attempt, and abandons rows whose
-  attempts are used up (the poison-message cap kept in the database, not in the broker).
+  leased to the queue (or whose lease expired) and counts the attempt.
 * :func:`renew_lease` extends a running batch's lease (the worker's heartbeat).
+* :func:`record_batch_failure` and :func:`fail_lost_rows`: **an exception is never a result**
+  (issue 20). A batch that raised, or whose rows got no result within their lease, is retried
+  up to ``max_attempts``; after that the job ends FAILED with the cause, its rows ABANDONED
+  without an error value, and no generation is told on them. A design that cannot be
+  simulated is something else: it comes back INVALID with its reason (a result).
 """
 
 from __future__ import annotations
@@ -26,6 +30,10 @@ from services.db.models import Individual, Job, utcnow
 from services.evaluation import BatchResult
 from services.objective import objective_of, omc_matrix
 from services.states import ACTIVE_JOB, FINAL_INDIVIDUAL, IndividualStatus, JobStatus
+
+#: Event kind of a batch that raised (payload: generation, size, attempt, max_attempts, error,
+#: worker, retry): written at once, so a client sees the first failure with its text.
+BATCH_FAILED = "batch_failed"
 
 #: Lease owner of rows dispatched to a broker queue and not yet started by a worker.
 QUEUE_OWNER = "queue"
@@ -129,10 +137,10 @@ def claim_rows(
 
     A row is taken if it is LEASED to the queue, to ``owner`` itself, or its lease expired;
     rows another live worker holds, or that are final, are left alone (a duplicate
-    delivery). Each taken row counts one attempt; a row past ``max_attempts`` is ABANDONED
-    with the missing-OMC penalty instead. Returns [] when the job is not running. One
-    statement each for the job's lock, the rows' lock and the lease (whatever the batch
-    size), plus the abandoned rows' when there are any.
+    delivery). Each taken row counts one attempt; rows past ``max_attempts`` (their last
+    holders died or hung) fail the job instead (:func:`fail_lost_rows`) and nothing is
+    taken. Returns [] when the job is not running. One statement each for the job's lock,
+    the rows' lock and the lease (whatever the batch size).
     """
     now = utcnow()
     with db.transaction() as s:
@@ -157,7 +165,10 @@ def claim_rows(
             .with_for_update(skip_locked=True)
         ).all()  # fmt: skip
         used_up = [r for r in rows if r.attempt >= max_attempts]
-        take = [r for r in rows if r.attempt < max_attempts]
+        if used_up:
+            fail_lost_rows(s, job_id, used_up, now)
+            return []
+        take = rows
         if take:
             s.execute(
                 update(Individual)
@@ -166,29 +177,109 @@ def claim_rows(
                         lease_expires_at=now + timedelta(seconds=lease_s), started_at=now)
                 .execution_options(synchronize_session=False)
             )  # fmt: skip
-        if used_up:  # abandon without counting another attempt
-            _abandon(s, job_id, used_up, penalty_error(job.objective), now)
         return [ClaimedRow(r.id, r.index, list(r.genome), r.scope, r.attempt + 1) for r in take]
 
 
-def _abandon(s, job_id: str, rows: list, penalty: float | None, now) -> None:
-    """Mark ``rows`` (id, generation, index, attempt) ABANDONED with the missing-OMC penalty."""
-    events = []
-    for r in rows:  # rare (a poison batch): one statement per row is fine
-        reason = f"abandoned after {r.attempt} attempts"
-        s.execute(
-            update(Individual)
-            .where(Individual.id == r.id)
-            .values(status=IndividualStatus.ABANDONED, reason=reason, lease_owner=None,
-                    lease_expires_at=None, finished_at=now, error=penalty)
-            .execution_options(synchronize_session=False)
-        )  # fmt: skip
-        changes = {"status": IndividualStatus.ABANDONED, "error": penalty, "reason": reason}
-        events.append(("individual", individual_payload(r, **changes)))
-    if penalty is not None:
-        append_events(s, job_id, events)  # bumps the job's version
-    else:  # the coordinator's idle check watches the version (announced when gen. 0 closes)
-        s.execute(update(Job).where(Job.id == job_id).values(version=Job.version + 1))
+def _abandon(s, rows: list, reason: str, now) -> None:
+    """Mark ``rows`` ABANDONED with ``reason`` and no error value (a failed job's rows)."""
+    s.execute(
+        update(Individual)
+        .where(Individual.id.in_([r.id for r in rows]))
+        .values(status=IndividualStatus.ABANDONED, reason=reason[:2000], lease_owner=None,
+                lease_expires_at=None, finished_at=now, error=None)
+        .execution_options(synchronize_session=False)
+    )  # fmt: skip
+
+
+def fail_job(s, job_id: str, message: str, now, events: list | None = None) -> None:
+    """End the (locked, active) job FAILED with ``message``; its status event after ``events``.
+
+    Its rows still open (PENDING, LEASED) are ABANDONED: nothing of a failed job stays leased.
+    """
+    s.execute(
+        update(Individual)
+        .where(Individual.job_id == job_id,
+               Individual.status.in_([IndividualStatus.PENDING, IndividualStatus.LEASED]))
+        .values(status=IndividualStatus.ABANDONED, reason="the job failed", lease_owner=None,
+                lease_expires_at=None, finished_at=now, error=None)
+        .execution_options(synchronize_session=False)
+    )  # fmt: skip
+    s.execute(
+        update(Job).where(Job.id == job_id)
+        .values(status=JobStatus.FAILED, error_message=message, finished_at=now,
+                lease_owner=None, lease_expires_at=None)
+    )  # fmt: skip
+    payload = {"status": JobStatus.FAILED, "error": message}
+    append_events(s, job_id, [*(events or []), ("status", payload)])
+
+
+def fail_lost_rows(s, job_id: str, rows: list, now) -> str:
+    """Rows (id, generation, index, attempt) that got no result in their ``attempt`` leases:
+    the job ends FAILED naming them; they are ABANDONED. Returns the message."""
+    first = min(rows, key=lambda r: (r.generation, r.index))
+    attempts = max(r.attempt for r in rows)
+    message = (
+        f"generation {first.generation}: {len(rows)} individual(s) (index {first.index} "
+        f"first) got no result in {attempts} attempts: their leases expired (the worker "
+        f"died, was killed or hung)"
+    )
+    _abandon(s, rows, f"no result after {attempts} attempts (lease expired)", now)
+    fail_job(s, job_id, message, now)
+    return message
+
+
+def record_batch_failure(db: Database, res: BatchResult, max_attempts: int,
+                         owner: str | None = None) -> str:  # fmt: skip
+    """A batch raised (``res.error``): retry its rows, or fail the job at the attempt cap.
+
+    The rows still leased (to ``owner`` when given) go back to PENDING at once when their
+    attempts are below ``max_attempts`` (the coordinator dispatches them again), with the
+    error as their reason; otherwise the job ends FAILED with a message naming the error,
+    where it happened and the attempts, and the rows are ABANDONED without an error value.
+    Either way a :data:`BATCH_FAILED` event is written. Returns ``"retry"``, ``"failed"``
+    or ``"ignored"`` (the job is not running, or no row is still leased).
+    """
+    now = utcnow()
+    with db.transaction() as s:
+        job = s.execute(
+            select(Job.status).where(Job.id == res.job_id).with_for_update()
+        ).one_or_none()  # fmt: skip
+        if job is None or job.status != JobStatus.RUNNING:
+            return "ignored"
+        cond = [Individual.id.in_(res.ids), Individual.status == IndividualStatus.LEASED]
+        if owner is not None:
+            cond.append(Individual.lease_owner == owner)
+        rows = s.execute(
+            select(Individual.id, Individual.generation, Individual.index, Individual.attempt)
+            .where(*cond).with_for_update()
+        ).all()  # fmt: skip
+        if not rows:
+            return "ignored"
+        attempt = max(r.attempt for r in rows)
+        retry = attempt < max_attempts
+        event = (BATCH_FAILED, {
+            "generation": res.generation, "size": len(rows), "attempt": attempt,
+            "max_attempts": max_attempts, "error": res.error, "worker": res.worker,
+            "retry": retry,
+        })  # fmt: skip
+        if retry:
+            s.execute(
+                update(Individual)
+                .where(Individual.id.in_([r.id for r in rows]))
+                .values(status=IndividualStatus.PENDING, lease_owner=None, lease_expires_at=None,
+                        reason=f"attempt {attempt} failed: {res.error}"[:2000])
+                .execution_options(synchronize_session=False)
+            )  # fmt: skip
+            append_events(s, res.job_id, [event])
+            return "retry"
+        where = f" on {res.worker}" if res.worker else ""
+        message = (
+            f"generation {res.generation}: a batch of {len(rows)} individual(s) failed "
+            f"{attempt} of {max_attempts} attempts{where}: {res.error}"
+        )
+        _abandon(s, rows, res.error, now)
+        fail_job(s, res.job_id, message, now, [event])
+        return "failed"
 
 
 def renew_lease(db: Database, ids: list[int], owner: str, lease_s: float) -> int:

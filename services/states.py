@@ -24,6 +24,9 @@ class GenerationStatus(StrEnum):
 class IndividualStatus(StrEnum):
     """PENDING → LEASED → DONE | INVALID (diverged/infeasible: penalty error) | ABANDONED.
 
+    ABANDONED rows belong to a FAILED job: their batch raised, or got no result, in every
+    attempt (or another batch of the job did); they carry the cause and no error value.
+
     A surrogate-assisted job (:mod:`services.coordinator.surrogate`) also has rows the
     meta-model stood in for: ``MODELED`` (final; ``meta_error`` set, ``error`` None, ``omc``
     holds only the criteria the simulator gave), and rows whose partial evaluation is followed

@@ -59,17 +59,15 @@ DONE_CHANNEL = "tireopt:batch-done"
 
 @worker_process_init.connect
 def _one_thread_per_process(**_kwargs) -> None:
-    """Each pool process computes on one core: numba may already have been imported by the
-    parent (the CLI imports ``sim``) with its default thread count, so the environment variable
-    alone is too late; ``set_num_threads`` in the forked child is not."""
+    """Each pool process computes on one core and ends with its parent (the worker's main
+    process): :func:`services.executors.process_setup.init_simulation_process`. numba was
+    imported by the parent (the CLI imports ``sim``), so the thread count is applied with
+    ``numba.set_num_threads``, never through the environment (issue 20)."""
     import os
 
-    from services.executors.local import WORKER_ENV
+    from services.executors.process_setup import init_simulation_process
 
-    os.environ.update(WORKER_ENV)
-    import numba
-
-    numba.set_num_threads(1)
+    init_simulation_process(os.getppid(), death_signal=False)
 
 
 app = make_app()

@@ -2,9 +2,10 @@
 
 It re-reads everything from the database (the message carries ids only), claims the rows
 (:func:`services.results_store.claim_rows`: skips rows another live worker holds or that are
-final, counts the attempt, abandons rows past the cap), renews the lease from a heartbeat thread
-while ``sim.evaluate`` runs once for the whole batch, and stores all results in one transaction,
-first-writer-wins.
+final, counts the attempt; rows past the cap fail the job), renews the lease from a heartbeat
+thread while ``sim.evaluate`` runs once for the whole batch, and stores all results in one
+transaction, first-writer-wins. A batch that raised is recorded at once
+(:func:`services.results_store.record_batch_failure`): retried, or the job FAILED at the cap.
 """
 
 from __future__ import annotations
@@ -21,7 +22,12 @@ from services.config import get_settings
 from services.db.engine import Database
 from services.db.models import Job
 from services.evaluation import BatchRequest, evaluate_batch
-from services.results_store import claim_rows, renew_lease, store_batch_results
+from services.results_store import (
+    claim_rows,
+    record_batch_failure,
+    renew_lease,
+    store_batch_results,
+)
 from worker.app import DONE_CHANNEL, app
 
 log = logging.getLogger("tireopt.worker")
@@ -104,8 +110,9 @@ def evaluate_batch_task(job_id: str, generation: int, individual_ids: list[int])
         beat.join(timeout=5)
     written = 0
     for result in results:
-        if result.error is not None:  # leave the rows leased: they are retried on expiry
-            log.warning("batch failed: %s", result.error,
+        if result.error is not None:  # retried at once, or the job FAILED at the cap
+            outcome = record_batch_failure(db, result, settings.max_attempts, owner)
+            log.warning("batch failed (%s): %s", outcome, result.error,
                         extra={"job_id": job_id, "generation": generation})  # fmt: skip
             continue
         written += store_batch_results(db, result)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import logging
 from pathlib import Path
 from typing import Annotated
 
@@ -176,8 +177,19 @@ def run_spec_locally(spec, out: Path, database_url: str | None, workers: int | N
         progress.update(task, completed=g["generation"] + 1,
                         best=f"{best:.4g}" if best is not None else "-")  # fmt: skip
 
+    def on_failure(_job: str, f: dict) -> None:  # at once, not after a lease expiry
+        then = "retrying" if f["retry"] else "no attempts left"
+        progress.console.print(f"batch of generation {f['generation']} failed ({then}): "
+                               f"{f['error']}", markup=False, highlight=False,
+                               soft_wrap=True)  # fmt: skip
+
+    # the coordinator's warnings would reach stderr through logging's last-resort handler
+    # a second time: on_failure and the final message say it here
+    quiet_log = logging.getLogger("tireopt.coordinator")
+    if not any(isinstance(h, logging.NullHandler) for h in quiet_log.handlers):
+        quiet_log.addHandler(logging.NullHandler())
     with progress:
-        run = run_local_job(db, job_id, settings, on_generation)
+        run = run_local_job(db, job_id, settings, on_generation, on_failure)
     (out / "result.json").write_text(json.dumps(run.result, indent=2) + "\n", encoding="utf-8")
     if run.status != JobStatus.COMPLETED:
         fail(f"job {run.status}: {run.message or 'no result'}")
@@ -265,11 +277,8 @@ def worker_command(
     ] = None,
 ) -> None:
     """Run a Celery worker: evaluates batches from the broker and writes results to the DB."""
-    import os
-
-    from services.executors.local import WORKER_ENV
-
-    os.environ.update(WORKER_ENV)  # before numba is imported in any pool process
+    # the pool processes limit their threads themselves (worker.app, issue 20): an
+    # environment changed here after numba's import would conflict with its next compile
     settings = get_settings()
     n = concurrency or settings.workers
     if n < 1:

@@ -12,7 +12,12 @@ import typer
 from services.cli.errors import fail, guarded
 
 QuickOption = Annotated[
-    bool, typer.Option("--quick", help="Reduced case (fewer CVs and generations).")
+    bool,
+    typer.Option(
+        "--quick",
+        help="The same 21 CVs by least squares (strategy lsq, ADR 0014): about a tenth of "
+        "the full run's simulations.",
+    ),
 ]
 
 

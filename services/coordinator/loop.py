@@ -5,7 +5,8 @@ Per pass (:meth:`Coordinator.run_once`) it
 1. stores the batches the executor finished (first-writer-wins on each individual row);
 2. for every active job: starts QUEUED jobs (simulates the target tire if the targets come
    from one, asks generation 0), finishes CANCELLING ones, reclaims expired leases (attempts
-   exhausted → ABANDONED, penalty error), and when a generation has no open individual left
+   exhausted → the job FAILED: an exception or a lost batch is never a result), and when a
+   generation has no open individual left
    (a count of rows) tells the optimizer — restored from the JSON state stored with that
    generation — and in the same transaction stores the next generation or the job's result;
 3. leases the PENDING individuals of each running generation in batches sized to the
@@ -47,8 +48,9 @@ from services.objective import complete_ranges, objective_of, omc_matrix
 from services.results import build_result
 from services.results_store import (
     QUEUE_OWNER,
+    fail_lost_rows,
     individual_payload,
-    penalty_error,
+    record_batch_failure,
     store_batch_results,
 )
 from services.spec import STUDY_KINDS, JobSpec, objective_from_spec
@@ -79,6 +81,9 @@ class Coordinator:
         Restrict to these jobs (``tireopt optimize`` runs one job); default: all.
     on_generation:
         Callback ``(job_id, summary dict)`` after each generation is told (progress bars).
+    on_failure:
+        Callback ``(job_id, {generation, error, retry})`` when a batch of this executor
+        raised, at once (the CLI prints it).
     """
 
     def __init__(
@@ -89,12 +94,14 @@ class Coordinator:
         *,
         job_ids: list[str] | None = None,
         on_generation: Callable[[str, dict], None] | None = None,
+        on_failure: Callable[[str, dict], None] | None = None,
     ) -> None:
         self.db = db
         self.executor = executor
         self.settings = settings
         self.job_ids = job_ids
         self.on_generation = on_generation
+        self.on_failure = on_failure
         self.id = f"coordinator-{uuid.uuid4().hex[:12]}"
         self._stop = threading.Event()
         self.models = sg.ModelCache()  #: meta-models of surrogate-assisted jobs
@@ -393,7 +400,7 @@ class Coordinator:
         log.info("job %s cancelled", job_id)
 
     def _fail(self, job_id: str, message: str) -> None:
-        self._live.pop(job_id, None)
+        self._forget(job_id)
         with self.db.transaction() as s:
             job = s.get(Job, job_id, with_for_update=True)
             if job.status not in ACTIVE_JOB:
@@ -405,7 +412,7 @@ class Coordinator:
         log.warning("job %s failed: %s", job_id, message)
 
     def _reclaim(self, job_id: str) -> bool:
-        """Expired leases → PENDING, or ABANDONED once the attempts are used up."""
+        """Expired leases → PENDING; rows whose attempts are used up fail the job."""
         now = utcnow()
         with self.db.transaction() as s:
             expired = s.scalar(select(func.count()).select_from(Individual).where(
@@ -415,28 +422,29 @@ class Coordinator:
             if not expired:
                 return False
         with self.db.transaction() as s:
-            objective = _job(s, job_id, lock=True).objective  # job row first
-            rows = list(s.scalars(
-                select(Individual).where(
+            _job(s, job_id, lock=True)  # job row first
+            rows = s.execute(
+                select(Individual.id, Individual.generation, Individual.index,
+                       Individual.attempt)
+                .where(
                     Individual.job_id == job_id, Individual.status == IndividualStatus.LEASED,
                     Individual.lease_expires_at < now,
                 ).with_for_update(skip_locked=True)
-            ))  # fmt: skip
-            pen = penalty_error(objective)
-            events = []
-            for ind in rows:
-                ind.lease_owner = None
-                ind.lease_expires_at = None
-                if ind.attempt >= self.settings.max_attempts:
-                    ind.status = IndividualStatus.ABANDONED
-                    ind.reason = f"abandoned after {ind.attempt} attempts"
-                    ind.finished_at = now
-                    ind.error = pen
-                    if pen is not None:  # else announced when generation 0 closes
-                        events.append(("individual", individual_payload(ind)))
-                else:
-                    ind.status = IndividualStatus.PENDING
-            append_events(s, job_id, events)
+            ).all()  # fmt: skip
+            used_up = [r for r in rows if r.attempt >= self.settings.max_attempts]
+            if used_up:
+                message = fail_lost_rows(s, job_id, used_up, now)
+                self._forget(job_id)
+                log.warning("job %s failed: %s", job_id, message)
+                return True
+            if rows:
+                s.execute(
+                    update(Individual)
+                    .where(Individual.id.in_([r.id for r in rows]))
+                    .values(status=IndividualStatus.PENDING, lease_owner=None,
+                            lease_expires_at=None)
+                    .execution_options(synchronize_session=False)
+                )  # fmt: skip
         return True
 
     def _advance(self, job_id: str, model=None) -> bool:
@@ -749,14 +757,31 @@ class Coordinator:
 
     # ------------------------------------------------------------------ results
     def store_results(self, res: BatchResult) -> int:
-        """Write a batch's results first-writer-wins; return how many rows it wrote."""
+        """Write a batch's results first-writer-wins; return how many rows it wrote.
+
+        A batch that raised is recorded at once (:func:`record_batch_failure`): its rows are
+        dispatched again, or, at the attempt cap, the job ends FAILED with the exception.
+        """
         if res.error is not None:
+            outcome = record_batch_failure(self.db, res, self.settings.max_attempts,
+                                           self.executor.owner)  # fmt: skip
             log.warning(
-                "batch failed: %s", res.error,
+                "batch failed (%s): %s", outcome, res.error,
                 extra={"job_id": res.job_id, "generation": res.generation},
             )  # fmt: skip
+            if outcome == "failed":
+                self._forget(res.job_id)
+            if self.on_failure is not None and outcome != "ignored":
+                self.on_failure(res.job_id, {"generation": res.generation, "error": res.error,
+                                             "retry": outcome == "retry"})  # fmt: skip
             return 0
         return store_batch_results(self.db, res)
+
+    def _forget(self, job_id: str) -> None:
+        """Drop what this coordinator keeps in memory for a job that ended."""
+        self._live.pop(job_id, None)
+        self._idle.pop(job_id, None)
+        self._assisted_jobs.pop(job_id, None)
 
 
 #: The job row's columns the loop's every pass does not need (loaded on first access).

@@ -283,8 +283,8 @@ def close_check(gen: Generation, rows: list[Individual], omc: np.ndarray,
 def reopen(r: Individual) -> None:
     """A row to be simulated in full (again): PENDING, scope None, attempts from 0.
 
-    An ABANDONED row stays as it is: its attempts are used up and it has the missing-OMC
-    penalty as its (final, announced) error."""
+    An ABANDONED row stays as it is (its job has failed: an exception or a lost batch is
+    never a result, :mod:`services.results_store`)."""
     if r.status == IndividualStatus.ABANDONED:
         return
     r.status = IndividualStatus.PENDING

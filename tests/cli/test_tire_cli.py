@@ -149,14 +149,3 @@ def test_cvs_json_lists_cornering_and_slip_stiffness():
     assert any(abs(v - 339976.4) < 0.1 for v in values.values())
     table = run("tire", "cvs", MF61_TIR)
     assert table.returncode == 0 and "MF 6.1" in table.stdout
-
-
-def test_demo_writes_plots_and_tables(tmp_path):
-    res = run("demo", "--out", tmp_path / "demo")
-    assert res.returncode == 0, res.stderr
-    png = tmp_path / "demo" / "curves.png"
-    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    lat = read_csv(tmp_path / "demo" / "lateral_curves.csv")
-    # the nominal-load curve at 0 deg equals the README's Fy(0) = -158.0 N
-    i0 = int(np.argmin(np.abs(lat["alpha_deg"])))
-    assert lat["Fy_N_at_6752N"][i0] == pytest.approx(-158.0, abs=0.05)

@@ -64,11 +64,14 @@ def wait_until(
 
 
 def base_env(**overrides: str) -> dict[str, str]:
-    """This process's environment without ``TIREOPT_*``, plus :data:`FAST_SETTINGS` and
-    ``overrides`` (unbuffered output, one numerical thread)."""
-    env = {k: v for k, v in os.environ.items() if not k.startswith("TIREOPT_")}
+    """This process's environment without ``TIREOPT_*`` and thread counts, plus
+    :data:`FAST_SETTINGS` and ``overrides`` (unbuffered output). The thread counts are left to
+    the processes, as in a deployment: the pool children limit themselves (issue 20)."""
+    drop = ("TIREOPT_", "NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
+            "MKL_NUM_THREADS")  # fmt: skip
+    env = {k: v for k, v in os.environ.items() if not k.startswith(drop)}
     env.update(FAST_SETTINGS)
-    env.update({"PYTHONUNBUFFERED": "1", "OMP_NUM_THREADS": "1", "NUMBA_NUM_THREADS": "1"})
+    env.update({"PYTHONUNBUFFERED": "1"})
     # the tests read these log lines: human format, INFO
     env.update({"TIREOPT_LOG_FORMAT": "text", "TIREOPT_LOG_LEVEL": "INFO"})
     env.update(overrides)

@@ -172,11 +172,11 @@ def test_sigkill_of_the_coordinator_mid_job(pg_service, procs, reference):
     assert_completed_exactly_once(pg_service, job_id, reference)
 
 
-def test_a_batch_redelivered_after_its_last_attempt_is_abandoned(pg_service, procs, broker):
+def test_a_batch_redelivered_after_its_last_attempt_fails_the_job(pg_service, procs, broker):
     """The attempt cap in the database: a batch whose rows used all ``max_attempts`` (the
     last holder died, its lease expired) and whose message is delivered once more before the
-    coordinator reclaims it is ABANDONED by the worker (reason "abandoned after 4 attempts"),
-    without counting an attempt beyond the cap and without evaluating anything."""
+    coordinator reclaims it fails the job in the worker, without counting an attempt beyond
+    the cap and without evaluating anything: a lost batch is never a result."""
     url, queue = broker
     job_id = pg_service.submit()
     Coordinator(pg_service.db, None, pg_service.settings)._begin(job_id)  # generation 0 only
@@ -194,6 +194,46 @@ def test_a_batch_redelivered_after_its_last_attempt_is_abandoned(pg_service, pro
     rows = pg_service.rows(job_id, 0)
     assert {r.status for r in rows} == {IndividualStatus.ABANDONED}
     assert [r.attempt for r in rows] == [MAX_ATTEMPTS] * len(rows)
-    assert {r.reason for r in rows} == {f"abandoned after {MAX_ATTEMPTS} attempts"}
-    assert all(r.lease_owner is None and r.omc is None for r in rows)
-    assert pg_service.job(job_id).evaluations == 0
+    assert {r.reason for r in rows} == {f"no result after {MAX_ATTEMPTS} attempts (lease expired)"}
+    assert all(r.lease_owner is None and r.omc is None and r.error is None for r in rows)
+    job = pg_service.job(job_id)
+    assert job.status == JobStatus.FAILED and job.evaluations == 0
+    assert job.error_message.startswith(
+        f"generation 0: {len(ids)} individual(s) (index 0 first) got no result in "
+        f"{MAX_ATTEMPTS} attempts"
+    ), job.error_message
+
+
+def test_a_batch_that_raises_fails_the_job_within_the_attempt_cap(pg_service, procs):
+    """An exception in the worker (here: the job's stored context names a vehicle mass that
+    is not a number, so every evaluation raises) is retried at once, up to ``max_attempts``,
+    then the job ends FAILED with the exception and where it was raised. Nothing is told to
+    the optimizer: no generation closes, no individual gets an error value."""
+    from sqlalchemy import select
+
+    from services.db.models import Job
+    from services.results_store import BATCH_FAILED
+
+    job_id = pg_service.submit()
+    Coordinator(pg_service.db, None, pg_service.settings)._begin(job_id)  # targets, generation 0
+    with pg_service.db.transaction() as s:
+        job = s.scalars(select(Job).where(Job.id == job_id)).one()
+        job.context = {**job.context, "vehicle": {**job.context["vehicle"], "mass": "heavy"}}
+    procs.worker()
+    procs.coordinator()
+    assert pg_service.wait_terminal(job_id, timeout_s=60) == JobStatus.FAILED
+    job = pg_service.job(job_id)
+    msg = job.error_message
+    assert f"failed {MAX_ATTEMPTS} of {MAX_ATTEMPTS} attempts on " in msg, msg
+    assert "ValidationError" in msg and "mass" in msg and "(at services/evaluation.py:" in msg
+    rows = pg_service.rows(job_id)
+    assert {r.generation for r in rows} == {0}
+    assert all(1 <= r.attempt <= MAX_ATTEMPTS for r in rows)
+    assert all(r.error is None and r.omc is None for r in rows)
+    assert {r.status for r in rows} == {IndividualStatus.ABANDONED}
+    assert pg_service.generations(job_id, "EVALUATED") == 0 and job.evaluations == 0
+    events = pg_service.events(job_id)
+    failed = [e.payload for e in events if e.kind == BATCH_FAILED]
+    assert {f["attempt"] for f in failed} == set(range(1, MAX_ATTEMPTS + 1))
+    assert all(f["worker"].startswith(("celery", "")) for f in failed)
+    assert [e.payload["status"] for e in events if e.kind == "status"][-1] == "FAILED"

@@ -197,7 +197,10 @@ def test_dockerfile() -> None:
     ]
     instructions = [(i[0], i[1] if len(i) > 1 else "") for i in instructions if i[0] != "#"]
     assert instructions[0] == ("FROM", "python:3.11-slim")
-    assert any(k == "RUN" and "pip install ." in v for k, v in instructions)
+    # the package at the tested versions: the lock as constraints (ADR 0016)
+    assert any(k == "RUN" and "pip install --constraint requirements.lock ." in v
+               for k, v in instructions)  # fmt: skip
+    assert any(k == "COPY" and "requirements.lock" in v for k, v in instructions)
     users = [v for k, v in instructions if k == "USER"]
     assert users and users[-1] not in ("root", "0")
     copied = {v.split()[0].rstrip("/") for k, v in instructions if k == "COPY"}

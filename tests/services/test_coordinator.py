@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from sqlalchemy import func, select
 
-from ga.base import MISSING_PENALTY, Objective
+from ga.base import Objective
 from ga.factory import make_optimizer
 from services.coordinator import Coordinator
 from services.db.models import Generation, Individual, Job, JobEvent
@@ -197,12 +197,13 @@ def test_crash_mid_generation_resumes_to_the_same_result(service, reference):
     assert max(r.attempt for r in rows if r.generation == 1) == 2  # re-leased once
 
 
-def test_lost_batches_are_retried_then_abandoned(service, executor):
-    """A batch that never returns is re-dispatched after its lease expires, and after
-    ``max_attempts`` its individual is ABANDONED with the missing-OMC penalty; the job
-    still completes and the abandonment is in the event log."""
+def test_lost_batches_are_retried_then_fail_the_job(service, executor):
+    """A batch that never returns is re-dispatched after its lease expires; after
+    ``max_attempts`` the job ends FAILED naming the lost individual. A lost batch is never a
+    result: its row is ABANDONED without an error value and no generation is told."""
     db, settings = service
-    settings = settings.model_copy(update={"lease_s": 0.3, "max_attempts": 2,
+    # the lease outlasts a real batch (the others return in time), not the lost one
+    settings = settings.model_copy(update={"lease_s": 2.5, "max_attempts": 2,
                                            "batches_per_worker": 16})  # fmt: skip
     data = {**SPEC, "optimizer": {"strategy": "ga", "settings": {
         "pop0": 6, "pop_min": 4, "max_generations": 2}}}  # fmt: skip
@@ -213,15 +214,23 @@ def test_lost_batches_are_retried_then_abandoned(service, executor):
     lost_row = min(_rows(db, job_id), key=lambda r: r.index)
     coord.executor.lost = {lost_row.id}
     status = coord.run_until_finished(job_id, timeout_s=120)
-    assert status == JobStatus.COMPLETED
+    assert status == JobStatus.FAILED
+    job = _job(db, job_id)
+    assert job.error_message.startswith(
+        "generation 0: 1 individual(s) (index 0 first) got no result in 2 attempts"
+    ), job.error_message
     row = next(r for r in _rows(db, job_id) if r.id == lost_row.id)
-    assert row.status == IndividualStatus.ABANDONED
-    assert row.attempt == 2 and coord.executor.dropped >= 1
-    k = len(_job(db, job_id).objective["names"])
-    assert row.error == pytest.approx(k * MISSING_PENALTY)
-    abandoned = [e for e in _events(db, job_id) if e.kind == "individual"
-                 and e.payload["id"] == row.id]  # fmt: skip
-    assert len(abandoned) == 1 and abandoned[0].payload["status"] == "ABANDONED"
+    assert row.status == IndividualStatus.ABANDONED and row.error is None
+    assert row.attempt == 2 and coord.executor.dropped == 2
+    others = [r for r in _rows(db, job_id) if r.id != lost_row.id]
+    assert all(r.status in (IndividualStatus.DONE, IndividualStatus.INVALID) for r in others)
+    assert all(r.error is None for r in others)  # generation 0 was never told
+    with db.transaction() as s:
+        told = s.scalar(select(func.count()).select_from(Generation).where(
+            Generation.job_id == job_id, Generation.status == "EVALUATED"))  # fmt: skip
+    assert told == 0 and job.objective.get("ranges") is None and job.result is None
+    statuses = [e.payload["status"] for e in _events(db, job_id) if e.kind == "status"]
+    assert statuses == ["QUEUED", "RUNNING", "FAILED"]
 
 
 def test_cancel_stops_dispatch(service, executor):

@@ -448,7 +448,9 @@ def test_coordinator_log_call_in_json(tmp_path, restore_logging):
     db = Database(url)
     buf = io.StringIO()
     configure_logging("INFO", True, stream=buf)
-    coordinator = Coordinator(db, executor=None, settings=Settings(database_url=url))  # type: ignore[arg-type]
+    from tests.services.doubles import HoldingQueue
+
+    coordinator = Coordinator(db, executor=HoldingQueue(), settings=Settings(database_url=url))
     failed = BatchResult("job-7", 3, [1, 2], [], [], [], 0.1, "w", "ValueError: diverged")
     assert coordinator.store_results(failed) == 0
     db.dispose()

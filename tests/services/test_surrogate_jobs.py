@@ -223,11 +223,9 @@ def test_a_failed_fit_fails_the_job_with_the_reason(service, executor, monkeypat
     assert len(rows) == SURROGATE["doe_size"] and all(r.error is not None for r in rows)
 
 
-def test_an_abandoned_partial_row_stays_abandoned(service, executor):
-    """Rows whose partial evaluation never returns are ABANDONED with the missing-OMC
-    penalty and keep that status through the check: neither re-opened nor 'modelled', their
-    penalty announced once, and the model ranks them last."""
-    from ga.base import MISSING_PENALTY
+def test_a_lost_partial_batch_fails_the_job(service, executor):
+    """Rows whose partial evaluation never returns are retried up to ``max_attempts``, then
+    the job ends FAILED naming them: a lost batch is never a penalty the meta-model ranks."""
     from tests.services.doubles import DroppingExecutor
 
     class LosePartialBatch(DroppingExecutor):
@@ -244,20 +242,16 @@ def test_an_abandoned_partial_row_stays_abandoned(service, executor):
         "popsize": 12, "max_generations": 2, "derivative_tol": 0.0}}}  # fmt: skip
     job_id = _submit(db, settings, data)
     coord = Coordinator(db, LosePartialBatch(executor, set()), settings)
-    assert coord.run_until_finished(job_id, timeout_s=300) == JobStatus.COMPLETED
-    _job, rows, gens, events = _load(db, job_id)
+    assert coord.run_until_finished(job_id, timeout_s=300) == JobStatus.FAILED
+    job, rows, gens, events = _load(db, job_id)
+    assert job.error_message.startswith("generation 1: "), job.error_message
+    assert "got no result in 2 attempts" in job.error_message
     lost = [r for r in rows if r.id in coord.executor.lost]
     assert lost and all(r.status == IndividualStatus.ABANDONED for r in lost)
-    assert all(r.scope == "partial" and r.attempt == 2 for r in lost)
-    assert all(r.error == pytest.approx(len(RAMP + BRAKING) * MISSING_PENALTY) for r in lost)
-    g1 = gens[1].surrogate
-    assert g1["mode"] == "surrogate", g1  # τ over the simulated k, the lost rows ranked last
-    assert not {r.index for r in lost} & set(g1["top"])
-    assert g1["modeled"] == sum(r.status == IndividualStatus.MODELED for r in rows
-                                if r.generation == 1) == 12 - 4 - len(lost)  # fmt: skip
-    assert all(r.error is None for r in rows if r.status == IndividualStatus.MODELED)
-    for r in lost:
-        assert sum(e.kind == "individual" and e.payload["id"] == r.id for e in events) == 1
+    assert all(r.scope == "partial" and r.attempt == 2 and r.error is None for r in lost)
+    assert all(r.error is None for r in rows if r.generation == 1)  # generation 1 never told
+    assert gens[1].status == "EVALUATING" and len(gens) == 2
+    assert [e.payload["status"] for e in events if e.kind == "status"][-1] == "FAILED"
 
 
 def test_a_per_axle_surrogate_job_takes_the_library_decisions(service, executor):
