@@ -9,6 +9,7 @@ runs the jobs on the embedded default (SQLite + local process pool).
 from __future__ import annotations
 
 import logging
+import re
 import threading
 from contextlib import asynccontextmanager
 
@@ -17,6 +18,7 @@ from fastapi.exception_handlers import http_exception_handler
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from fastapi.routing import APIRoute
+from sqlalchemy import exc as sa_exc
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from api.limits import BodySizeLimit
@@ -34,13 +36,29 @@ def _operation_id(route: APIRoute) -> str:
 
 
 def _validation_body(errors: list[dict]) -> dict:
-    """FastAPI's 422 shape with the location folded into the message too."""
+    """FastAPI's 422 shape, with the location made precise.
+
+    A check across fields (a pydantic model validator) has only its model's location; its
+    message starts with the field it concerns (``"optimizer.settings.pop0: …"``,
+    ``"vehicle.mass: …"``), which is appended to the location (a first segment equal to the
+    location's last is not repeated).
+    """
     out = []
     for e in errors:
         loc = [str(x) for x in e.get("loc", ())]
-        msg = str(e.get("msg", "invalid"))
+        msg = str(e.get("msg", "invalid")).removeprefix("Value error, ")
+        m = _FIELD_PREFIX.match(msg)
+        if m:
+            path = [s for s in re.split(r"[.\[\]]+", m.group(1)) if s]
+            if loc and path and loc[-1] == path[0]:
+                path = path[1:]
+            loc = [*loc, *path]
         out.append({"loc": loc, "msg": msg, "type": str(e.get("type", "value_error"))})
     return {"detail": out}
+
+
+#: A message that starts with the dotted field it concerns, e.g. ``design_variables[0].cv: ``.
+_FIELD_PREFIX = re.compile(r"^([A-Za-z_]\w*(?:\[\d+\])?(?:\.[A-Za-z_]\w*(?:\[\d+\])?)*): ")
 
 
 def create_app(settings: Settings | None = None, *, run_coordinator: bool | None = None) -> FastAPI:
@@ -51,10 +69,14 @@ def create_app(settings: Settings | None = None, *, run_coordinator: bool | None
     @asynccontextmanager
     async def lifespan(app: FastAPI):
         from services.db.migrate import ensure_schema
+        from services.simulation_pool import SimulationPool
 
         ensure_schema(settings.database_url)
         app.state.db = Database(settings.database_url)
         app.state.settings = settings
+        app.state.simulations = SimulationPool(
+            settings.simulation_workers, settings.simulation_timeout_s
+        )
         coordinator = thread = None
         if run:
             from services.coordinator import Coordinator
@@ -72,6 +94,7 @@ def create_app(settings: Settings | None = None, *, run_coordinator: bool | None
                 coordinator.stop()
                 thread.join(timeout=10)
                 coordinator.executor.close()
+            app.state.simulations.close()
             app.state.db.dispose()
 
     app = FastAPI(
@@ -87,6 +110,7 @@ def create_app(settings: Settings | None = None, *, run_coordinator: bool | None
         lifespan=lifespan,
         generate_unique_id_function=_operation_id,
     )
+    app.state.settings = settings  # also for requests served without the lifespan
     for module in (jobs, reports, tires, simulations, catalog, health):
         for route in module.router.routes:
             if isinstance(route, APIRoute) and route.summary is None:
@@ -111,12 +135,36 @@ def create_app(settings: Settings | None = None, *, run_coordinator: bool | None
     async def _http_error(request: Request, exc: StarletteHTTPException):
         # FastAPI answers 400 "There was an error parsing the body" when the body is not
         # UTF-8 (its JSON decode errors are 422 ``json_invalid``): make both the same 422.
-        if exc.status_code == 400 and isinstance(exc.__cause__, UnicodeDecodeError):
-            msg = f"JSON decode error: body is not UTF-8 ({exc.__cause__.reason})"
+        # A body nested too deeply for the JSON parser (RecursionError) is the same 422.
+        cause = exc.__cause__
+        msg = None
+        if exc.status_code == 400 and isinstance(cause, UnicodeDecodeError):
+            msg = f"JSON decode error: body is not UTF-8 ({cause.reason})"
+        elif exc.status_code == 400 and isinstance(cause, RecursionError):
+            msg = "JSON decode error: the body is nested too deeply"
+        if msg is not None:
             return JSONResponse(
                 {"detail": [{"loc": ["body"], "msg": msg, "type": "json_invalid"}]}, 422
             )
         return await http_exception_handler(request, exc)
+
+    @app.exception_handler(sa_exc.OperationalError)
+    async def _storage_error(_request: Request, exc: sa_exc.OperationalError):
+        # a write that could not be made durable (full disk, I/O error, lost or busy
+        # server): nothing was acknowledged, the client may retry (issue 21)
+        text = str(exc.orig if exc.orig is not None else exc).splitlines()[0][:300]
+        full = any(w in text.lower() for w in ("full", "no space", "disk i/o", "quota"))
+        status = 507 if full else 503
+        log.error("storage error (%d): %s", status, text)
+        detail = [
+            {
+                "loc": ["storage"],
+                "msg": f"the database could not store or read this "
+                f"request: {text}; nothing was changed, retry later",
+                "type": "storage_error",
+            }
+        ]
+        return JSONResponse({"detail": detail}, status, headers={"Retry-After": "5"})
 
     app.add_middleware(BodySizeLimit, max_bytes=settings.max_body_bytes)
     return app

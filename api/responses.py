@@ -42,6 +42,24 @@ TOO_MANY_JOBS: Responses = {
     429: {"model": ErrorMessage, "description": "Too many active jobs (quota)"}
 }
 
+#: Tire upload: the stored-tires quota.
+TOO_MANY_TIRES: Responses = {
+    429: {"model": ErrorMessage, "description": "Too many stored tires (quota)"}
+}
+
+#: Synchronous simulation: concurrency, capacity and the wall-clock limit.
+SIMULATION_LIMITS: Responses = {
+    429: {"model": ErrorMessage, "description": "Too many simulations of yours running"},
+    503: {
+        "model": ErrorMessage,
+        "description": "No simulation process became free, or the process died (retry)",
+    },
+    504: {
+        "model": ErrorMessage,
+        "description": "The simulation exceeded the wall-clock limit (it was stopped)",
+    },
+}
+
 #: Conditional GET.
 NOT_MODIFIED: Responses = {
     304: {

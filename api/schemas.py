@@ -40,7 +40,11 @@ class JobSummary(BaseModel):
 
 
 class JobOut(JobSummary):
-    spec: dict[str, Any]
+    spec: dict[str, Any] | None = Field(
+        None,
+        description="The submitted spec as validated: only with ?include=spec (it holds "
+        "the tires' .tir texts), and in the response of POST /v1/jobs",
+    )
     error_message: str | None
     omc: list[str] = Field(description="OMC names of the objective, in order")
     design_variables: list[str]

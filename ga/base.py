@@ -21,7 +21,7 @@ import time
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
-from typing import Self
+from typing import ClassVar, Self
 
 import numpy as np
 
@@ -218,6 +218,14 @@ class Optimizer(ABC):
     strategy: str = ""
     #: The strategy works on the told OMC against the objective's targets (``lsq``).
     needs_objective: bool = False
+    #: The pydantic model of the strategy's settings (``settings_type.validated(mapping)``).
+    settings_type: ClassVar[type]
+
+    @classmethod
+    @abstractmethod
+    def largest_generation(cls, settings, dim: int) -> int:
+        """The most designs one :meth:`ask` can return with validated ``settings`` over
+        ``dim`` variables (a server's cost cap multiplies it by the generations)."""
 
     @abstractmethod
     def ask(self) -> np.ndarray:

@@ -108,6 +108,12 @@ class CMAESOptimizer(Optimizer):
     """
 
     strategy = "cmaes"
+    settings_type = CMAESSettings
+
+    @classmethod
+    def largest_generation(cls, settings: CMAESSettings, dim: int) -> int:
+        """λ: ``popsize``, or pycma's default 4 + ⌊3 ln d⌋."""
+        return settings.popsize or 4 + int(3 * math.log(dim))
 
     def __init__(
         self,
@@ -132,7 +138,7 @@ class CMAESOptimizer(Optimizer):
             u0 = (x0 - space.lb) / width
         self.space = space
         self.objective = objective
-        self.settings = s.model_copy(update={"popsize": s.popsize or 4 + int(3 * math.log(d))})
+        self.settings = s.model_copy(update={"popsize": self.largest_generation(s, d)})
         self.seed = int(seed)
         self.generation = 0  # the generation the next ask creates
         self.evaluations = 0

@@ -103,6 +103,12 @@ class DEOptimizer(Optimizer):
     """
 
     strategy = "de"
+    settings_type = DESettings
+
+    @classmethod
+    def largest_generation(cls, settings: DESettings, dim: int) -> int:
+        """NP: ``popsize``, or min(10 d, 120)."""
+        return settings.popsize or min(10 * dim, POPSIZE_CAP)
 
     def __init__(
         self,
@@ -116,9 +122,7 @@ class DEOptimizer(Optimizer):
             raise SettingsError(f"seed: must be an integer >= 0 (got {seed!r})")
         self.space = space
         self.objective = objective
-        self.settings = s.model_copy(
-            update={"popsize": s.popsize or min(10 * space.dim, POPSIZE_CAP)}
-        )
+        self.settings = s.model_copy(update={"popsize": self.largest_generation(s, space.dim)})
         self.seed = int(seed)
         self.generation = 0  # the generation the next ask creates
         self.pop: np.ndarray | None = None  # population (n, d) in u

@@ -51,6 +51,20 @@ def optimizer_from_json(text: str | dict) -> Optimizer:
     return _class(strategy).from_state(state)
 
 
+def validated_settings(strategy: str, settings: dict | None):
+    """The strategy's settings model for ``settings`` (coerced and checked by pydantic: a
+    number sent as a string becomes the number); :class:`SettingsError` naming the field."""
+    if strategy not in STRATEGIES:
+        raise SettingsError(f"strategy: unknown '{strategy}'; known: {', '.join(STRATEGIES)}")
+    return _class(strategy).settings_type.validated(settings)
+
+
+def largest_generation(strategy: str, settings, dim: int) -> int:
+    """The most designs one generation of ``strategy`` asks with validated ``settings``
+    (:func:`validated_settings`) over ``dim`` variables."""
+    return int(_class(strategy).largest_generation(settings, dim))
+
+
 def needs_objective(strategy: str) -> bool:
     """True if ``strategy`` reads the objective's targets itself (not only told errors)."""
     return bool(getattr(_class(strategy), "needs_objective", False))

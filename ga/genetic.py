@@ -52,6 +52,12 @@ class GeneticAlgorithm(Optimizer):
     """
 
     strategy = "ga"
+    settings_type = GASettings
+
+    @classmethod
+    def largest_generation(cls, settings: GASettings, dim: int) -> int:
+        """Generation 0: ``pop0`` Sobol' designs (the population only shrinks after it)."""
+        return settings.pop0
 
     def __init__(
         self,

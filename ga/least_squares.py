@@ -93,6 +93,12 @@ class LeastSquaresOptimizer(Optimizer):
 
     strategy = "lsq"
     needs_objective = True
+    settings_type = LSQSettings
+
+    @classmethod
+    def largest_generation(cls, settings: LSQSettings, dim: int) -> int:
+        """The largest batch: the Sobol' start, a Jacobian (d designs) or the damping steps."""
+        return max(settings.init_samples, dim, settings.candidates)
 
     def __init__(
         self,

@@ -44,10 +44,31 @@ class Settings(BaseSettings):
     idle_recheck_s: float = Field(default=2.0, gt=0)
     #: Cap on population × generations × maneuvers of one job.
     max_job_cost: int = Field(default=200_000, ge=1)
+    #: Cap on the integration steps one job may simulate: designs × steps per design (each
+    #: maneuver's simulated time / dt_s, calibration ramps included). The full validation
+    #: (24 × 1000 designs, five maneuvers, 19.7k steps each) needs 4.7e8; 1e9 steps are about
+    #: two CPU-hours on this project's 2-core reference machine.
+    max_job_steps: int = Field(default=1_000_000_000, ge=1)
     max_running_jobs_per_user: int = Field(default=4, ge=1)
+    #: Tires one user may store (``POST /v1/tires`` answers 429 beyond it).
+    max_tires_per_user: int = Field(default=500, ge=1)
     max_body_bytes: int = Field(default=2 * 1024 * 1024, ge=1024)
     #: Maximum tires in one synchronous ``POST /v1/simulations``.
     max_simulation_tires: int = Field(default=4, ge=1)
+    #: Cap on tires × integration steps of one ``POST /v1/simulations`` (the default set on 4
+    #: tires: 7.9e4).
+    max_simulation_steps: int = Field(default=2_000_000, ge=1)
+    #: Wall-clock limit of one ``POST /v1/simulations`` [s] (504 beyond; the worker process
+    #: is stopped).
+    simulation_timeout_s: float = Field(default=60.0, gt=0)
+    #: Simulations one user may have running at once (429 beyond).
+    max_concurrent_simulations_per_user: int = Field(default=2, ge=1)
+    #: Processes that run ``POST /v1/simulations`` (off the event loop and the API process).
+    simulation_workers: int = Field(default=1, ge=1, le=64)
+    #: ``GET /metrics``: the bearer token a scraper must send; without one, only clients on
+    #: the loopback interface are answered (``metrics_public`` answers everyone).
+    metrics_token: str | None = Field(default=None, min_length=16)
+    metrics_public: bool = False
     run_coordinator: bool = True  #: ``serve`` runs the embedded coordinator
     #: Log lines: ``text`` (human) or ``json`` (one object per line, ``services.logging_config``).
     log_format: Literal["text", "json"] = "text"

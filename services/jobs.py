@@ -9,7 +9,7 @@ from sqlalchemy.orm import Session
 
 from services.config import Settings
 from services.db.events import append_event
-from services.db.models import Job, utcnow
+from services.db.models import Job, User, utcnow
 from services.spec import JobSpec, resolve_spec
 from services.states import JobStatus
 from services.tires import tire_lookup
@@ -22,10 +22,14 @@ class QuotaError(Exception):
 def create_job(session: Session, owner_id: int, spec: JobSpec, settings: Settings) -> Job:
     """Resolve the spec (tires, versions) and insert a QUEUED job with its first event.
 
-    The running-jobs quota is checked in the same transaction that inserts the job.
-    Raises :class:`services.spec.SpecError` or :class:`QuotaError`; nothing is written then.
+    The running-jobs quota is checked in the same transaction that inserts the job, after
+    locking the owner's row (:func:`lock_owner`), so two concurrent submissions of one user
+    cannot both pass the count (PostgreSQL; SQLite's ``BEGIN IMMEDIATE`` already serialises
+    writers). Raises :class:`services.spec.SpecError` or :class:`QuotaError`; nothing is
+    written then.
     """
     context = resolve_spec(spec, tire_lookup(session, owner_id))
+    lock_owner(session, owner_id)
     running = session.scalar(
         select(func.count())
         .select_from(Job)
@@ -49,18 +53,15 @@ def create_job(session: Session, owner_id: int, spec: JobSpec, settings: Setting
     return job
 
 
+def lock_owner(session: Session, owner_id: int) -> None:
+    """``SELECT … FOR UPDATE`` on the user's row: the user's quota checks and inserts in
+    concurrent transactions run one after the other (a no-op lock on SQLite)."""
+    session.execute(select(User.id).where(User.id == owner_id).with_for_update()).one()
+
+
 def get_job(session: Session, owner_id: int, job_id: str) -> Job | None:
     job = session.get(Job, job_id) if len(job_id) <= 36 else None
     return job if job is not None and job.owner_id == owner_id else None
-
-
-def list_jobs(
-    session: Session, owner_id: int, status: str | None = None, limit: int = 100, offset: int = 0
-) -> list[Job]:
-    q = select(Job).where(Job.owner_id == owner_id)
-    if status is not None:
-        q = q.where(Job.status == status)
-    return list(session.scalars(q.order_by(Job.created_at.desc()).limit(limit).offset(offset)))
 
 
 def cancel_job(session: Session, job: Job) -> bool:

@@ -46,3 +46,31 @@ def user_for_key(session: Session, key: str) -> User | None:
     if row is None or not hmac.compare_digest(row.key_hash, hash_key(key)):
         return None
     return session.get(User, row.user_id)
+
+
+def list_keys(session: Session, user_name: str | None = None) -> list[dict]:
+    """The keys (never their secret): ``{prefix, user, created_at, revoked_at}``, oldest first,
+    of every user or of ``user_name``."""
+    q = select(ApiKey, User.name).join(User, User.id == ApiKey.user_id).order_by(ApiKey.id)
+    if user_name is not None:
+        q = q.where(User.name == user_name)
+    return [
+        {"prefix": f"{KEY_PREFIX}{k.prefix}", "user": name, "created_at": k.created_at,
+         "revoked_at": k.revoked_at}
+        for k, name in session.execute(q)
+    ]  # fmt: skip
+
+
+def revoke_key(session: Session, prefix: str) -> bool:
+    """Revoke the key whose lookup prefix is ``prefix`` (as ``list_keys`` shows it, with or
+    without ``to_``, or the whole key); False if there is no such active key."""
+    from services.db.models import utcnow
+
+    lookup = prefix.strip().removeprefix(KEY_PREFIX).split("_", 1)[0]
+    row = session.scalars(
+        select(ApiKey).where(ApiKey.prefix == lookup, ApiKey.revoked_at.is_(None))
+    ).first()
+    if row is None:
+        return False
+    row.revoked_at = utcnow()
+    return True

@@ -14,16 +14,27 @@ catalogue's ``unit``).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    field_validator,
+    model_serializer,
+    model_validator,
+)
 
 from ga.base import DesignSpace, SettingsError
-from ga.factory import make_optimizer
+from ga.factory import largest_generation, make_optimizer, validated_settings
 from sim.axle_designs import axle_columns, axle_label
-from sim.maneuvers.catalogue import DEFAULT_MANEUVERS, maneuver_settings
+from sim.maneuvers.catalogue import (
+    DEFAULT_MANEUVERS,
+    MANEUVERS,
+    ManeuverSettings,
+    maneuver_settings,
+)
 from sim.omc import get_omc, omc_names
 from sim.tire.cv_catalogue import get_cv
 from sim.tire.tir_io import TirError, parse_tir
@@ -48,29 +59,69 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
+def _exactly_one_of_schema(schema: dict) -> None:
+    """JSON Schema of :class:`TireRef`: exactly one of the two keys, as a string."""
+    for key in ("tire_id", "tir"):
+        prop = schema["properties"][key]
+        prop.pop("anyOf", None)
+        prop.pop("default", None)
+        prop["type"] = "string"
+    schema["properties"]["tire_id"]["maxLength"] = 64
+    schema["properties"]["tir"]["maxLength"] = MAX_TIR_CHARS
+    schema["oneOf"] = [{"required": ["tire_id"]}, {"required": ["tir"]}]
+
+
 class TireRef(_Strict):
-    """A tire: an uploaded one (``tire_id``) or the text of a ``.tir`` file (``tir``)."""
+    """A tire: an uploaded one (``tire_id``) or the text of a ``.tir`` file (``tir``):
+    exactly one of the two keys (an explicit null counts as given)."""
+
+    model_config = ConfigDict(json_schema_extra=_exactly_one_of_schema)
 
     tire_id: str | None = Field(default=None, max_length=64)
     tir: str | None = Field(default=None, max_length=MAX_TIR_CHARS)
 
     @model_validator(mode="after")
     def _one_of(self) -> TireRef:
-        if (self.tire_id is None) == (self.tir is None):
+        given = [k for k in ("tire_id", "tir") if k in self.model_fields_set]
+        if len(given) != 1:
             raise ValueError("give exactly one of 'tire_id' or 'tir'")
+        if getattr(self, given[0]) is None:
+            raise ValueError(f"{given[0]}: must be a string, not null")
         return self
+
+    @model_serializer(mode="wrap")
+    def _only_the_given_key(self, handler):
+        """Dumped with the one key given (so a stored spec validates again)."""
+        return {k: v for k, v in handler(self).items() if v is not None}
 
 
 class ManeuverRef(_Strict):
-    """A catalogue maneuver with optional settings (field names as in ``docs/maneuvers.md``)."""
+    """A catalogue maneuver with optional settings (field names as in ``docs/maneuvers.md``).
 
-    name: str = Field(max_length=64)
+    ``settings`` is stored as validated: the given fields only, with their validated values
+    (a number sent as a string is stored as the number).
+    """
+
+    name: str = Field(
+        max_length=64, json_schema_extra={"enum": list(MANEUVERS)},
+        description="A catalogue maneuver (an unknown name is a 422 listing the known ones)",
+    )  # fmt: skip
     settings: dict[str, Any] = Field(default_factory=dict)
 
     @model_validator(mode="after")
     def _known(self) -> ManeuverRef:
-        maneuver_settings(self.name, self.settings)  # ValueError names the field
+        try:
+            valid = maneuver_settings(self.name, self.settings)
+        except ValueError as exc:  # "maneuver NAME: field F: msg" -> "settings.F: msg"
+            msg = str(exc).removeprefix(f"maneuver {self.name}: ")
+            where = "settings." if msg.startswith("field ") else "settings: "
+            raise ValueError(where + msg.removeprefix("field ")) from None
+        self.settings = valid.model_dump(mode="json", exclude_unset=True)
         return self
+
+    def validated(self) -> ManeuverSettings:
+        """The maneuver's settings model."""
+        return maneuver_settings(self.name, self.settings)
 
 
 class Target(_Strict):
@@ -107,6 +158,12 @@ class DesignVariable(_Strict):
     cv: str = Field(max_length=64)
     lb: float | None = None
     ub: float | None = None
+
+    @field_validator("cv")
+    @classmethod
+    def _known_cv(cls, v: str) -> str:
+        return get_cv(v).name
+
     axle: Literal["both", "front", "rear"] = Field(
         "both",
         description="Which tire the CV belongs to: 'both' (all four wheels) or one axle's. "
@@ -251,8 +308,9 @@ class JobSpec(_Strict):
     @field_validator("vehicle")
     @classmethod
     def _vehicle(cls, v: dict | str) -> dict | str:
+        """Validated and stored as validated (the given fields, their validated values)."""
         if isinstance(v, dict):
-            vehicle_parameters(v)
+            return vehicle_parameters(v).model_dump(mode="json", exclude_unset=True)
         return v
 
     @model_validator(mode="after")
@@ -318,14 +376,7 @@ class JobSpec(_Strict):
         n = self.study.n
         if self.kind == "sensitivity" and n & (n - 1):
             raise ValueError(f"study.n: must be a power of 2 for a sensitivity study (got {n})")
-        from services.config import get_settings
-
-        cost = self.study_size() * len(self.maneuvers)
-        cap = get_settings().max_job_cost
-        if cost > cap:
-            raise ValueError(
-                f"study.n: designs × maneuvers = {cost} exceeds the server's cap of {cap}"
-            )
+        self._check_cost_of(self.study_size(), "study.n", "designs")
         return self
 
     def _check_design_labels(self) -> None:
@@ -368,45 +419,64 @@ class JobSpec(_Strict):
         )
 
     def check_optimizer(self) -> None:
-        """Build the optimizer once: bad settings raise naming the setting.
+        """Validate the optimizer's settings, cap the job's cost on the validated values,
+        then build the optimizer once (bad settings raise naming the setting).
 
-        The cost cap is checked on the raw settings first, so that a huge population is
-        refused before anything is allocated for it (absent settings count as the largest
-        defaults: population 120, 100 generations).
+        The settings are stored as validated (the given fields, their values coerced): a
+        population sent as the string ``"2000"`` counts, and is stored, as 2000.
         """
-        self._check_cost(self.optimizer.settings)
+        strategy = self.optimizer.strategy
         try:
-            make_optimizer(
-                self.optimizer.strategy, self.design_space(), None, self.optimizer.settings, 0
-            )
+            settings = validated_settings(strategy, self.optimizer.settings)
+        except SettingsError as exc:
+            raise ValueError(f"optimizer.{exc}") from None
+        self.optimizer.settings = settings.model_dump(mode="json", exclude_unset=True)
+        self._check_cost(settings)
+        try:
+            make_optimizer(strategy, self.design_space(), None, settings, 0)
         except SettingsError as exc:
             raise ValueError(f"optimizer.settings: {exc}") from None
 
-    def _check_cost(self, settings: dict) -> None:
+    def _check_cost(self, settings) -> None:
+        """The server's caps (:class:`services.config.Settings`) on what the job may simulate:
+        designs × maneuvers (``max_job_cost``) and designs × integration steps
+        (``max_job_steps``), designs = largest generation × ``max_generations`` (+ the DoE)."""
+        d = len(self.design_variables)
+        pop = largest_generation(self.optimizer.strategy, settings, d)
+        field = "optimizer.settings." + next(
+            (k for k in ("pop0", "popsize", "init_samples") if k in self.optimizer.settings),
+            "max_generations",
+        )  # fmt: skip
+        self._check_cost_of(pop * settings.max_generations, field,
+                            "population × generations")  # fmt: skip
+        sur = self.optimizer.surrogate
+        if sur is not None:
+            self._check_cost_of(pop * settings.max_generations + sur.doe_size,
+                                "optimizer.surrogate.doe_size",
+                                "population × generations + the DoE's")  # fmt: skip
+
+    def steps_per_design(self) -> int:
+        """Integration steps of one design through the job's maneuvers, the calibration ramp
+        steers included (an upper bound: :func:`sim.maneuvers.catalogue.steps_per_design`)."""
+        from sim.maneuvers.catalogue import steps_per_design
+
+        return steps_per_design([m.validated() for m in self.maneuvers])
+
+    def _check_cost_of(self, designs: int, field: str, what: str) -> None:
         from services.config import get_settings
 
-        def number(key: str) -> int | None:
-            v = settings.get(key)
-            return int(v) if isinstance(v, int | float) and math.isfinite(v) and v > 0 else None
-
-        gens = number("max_generations") or 100
-        pop = number("pop0") or number("popsize") or 120
-        if self.optimizer.strategy == "lsq":  # the largest batch: Sobol', Jacobian or steps
-            pop = max(number("init_samples") or 24, len(self.design_variables),
-                      number("candidates") or 4)  # fmt: skip
-        cost = pop * gens * len(self.maneuvers)
-        cap = get_settings().max_job_cost
-        if cost > cap:
+        caps = get_settings()
+        runs = designs * len(self.maneuvers)
+        if runs > caps.max_job_cost:
             raise ValueError(
-                f"optimizer.settings: population × generations × maneuvers = {cost} exceeds "
-                f"the server's cap of {cap}"
+                f"{field}: {what} × maneuvers = {runs:.4g} maneuver runs exceeds the server's "
+                f"cap of {caps.max_job_cost}"
             )
-        sur = self.optimizer.surrogate
-        if sur is not None and cost + sur.doe_size * len(self.maneuvers) > cap:
+        steps = designs * self.steps_per_design()
+        if steps > caps.max_job_steps:
             raise ValueError(
-                f"optimizer.surrogate.doe_size: the DoE's {sur.doe_size} designs take the job's "
-                f"cost to {cost + sur.doe_size * len(self.maneuvers)}, over the server's cap "
-                f"of {cap}"
+                f"{field}: {what} × integration steps = {steps:.4g} exceeds the server's cap "
+                f"of {caps.max_job_steps:.4g} (steps = simulated time / dt_s of each maneuver)"
             )
 
 

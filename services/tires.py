@@ -4,16 +4,33 @@ from __future__ import annotations
 
 import uuid
 
-from sqlalchemy import select
+from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 
 from services.db.models import Tire
 from services.spec import parse_tire_text
 
 
-def create_tire(session: Session, owner_id: int, name: str, text: str) -> Tire:
-    """Parse and store a ``.tir`` text; SpecError naming the line if it does not parse."""
+class TireQuotaError(Exception):
+    """The user already stores the maximum number of tires (HTTP 429)."""
+
+
+def create_tire(
+    session: Session, owner_id: int, name: str, text: str, max_tires: int | None = None
+) -> Tire:
+    """Parse and store a ``.tir`` text; SpecError naming the line if it does not parse,
+    :class:`TireQuotaError` if the owner already stores ``max_tires`` (checked after locking
+    the owner's row, so concurrent uploads cannot both pass)."""
+    from services.jobs import lock_owner
+
     parsed = parse_tire_text("tir", text)
+    if max_tires is not None:
+        lock_owner(session, owner_id)
+        stored = session.scalar(
+            select(func.count()).select_from(Tire).where(Tire.owner_id == owner_id)
+        )
+        if stored >= max_tires:
+            raise TireQuotaError(f"you already store {stored} tires (limit {max_tires})")
     tire = Tire(
         id=str(uuid.uuid4()), owner_id=owner_id, name=name[:200] or "tire",
         mf_version=parsed["version"], raw_text=text, parameters=parsed["parameters"],

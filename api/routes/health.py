@@ -26,7 +26,7 @@ def healthz_route() -> HealthStatus:
 def readyz_route(db: DatabaseDep):
     """Readiness: the database answers and is migrated (no authentication)."""
     try:
-        with db.transaction() as s:
+        with db.read() as s:
             s.execute(text("SELECT 1 FROM jobs LIMIT 1"))
     except Exception as exc:
         body = HealthStatus(status="unavailable", detail=type(exc).__name__)

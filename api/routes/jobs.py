@@ -14,7 +14,7 @@ from fastapi.sse import EventSourceResponse, ServerSentEvent
 from sqlalchemy import func, select
 
 from api.cache import LruCache
-from api.deps import CurrentUser, DatabaseDep, SessionDep, SettingsDep
+from api.deps import CurrentUser, DatabaseDep, ReadSessionDep, SessionDep, SettingsDep
 from api.responses import (
     NOT_MODIFIED,
     TOO_LARGE,
@@ -37,7 +37,7 @@ from api.schemas import (
 from ga.stopping import StopSettings
 from services.db.events import events_after
 from services.db.models import Generation, Individual, Job
-from services.jobs import QuotaError, cancel_job, create_job, get_job, list_jobs
+from services.jobs import QuotaError, cancel_job, create_job, get_job
 from services.results import result_tir_text
 from services.spec import JobSpec
 from services.states import TERMINAL_JOB, JobStatus
@@ -47,49 +47,89 @@ router = APIRouter(prefix="/v1/jobs", tags=["jobs"], responses=UNAUTHORIZED)
 NOT_FOUND = not_found("job")
 
 
-def _max_generations(spec: dict) -> int:
+#: The job row's columns a job's summary needs, and small parts of its JSON columns read in
+#: the database (the spec and the context hold the tires' ``.tir`` texts: tens of kB that a
+#: poll should not read, parse or send; issue 21).
+_LIGHT = (
+    Job.id, Job.owner_id, Job.name, Job.status, Job.seed, Job.version, Job.evaluations,
+    Job.error_message, Job.created_at, Job.started_at, Job.finished_at,
+    Job.spec["kind"].as_string().label("kind"),
+    Job.spec[("optimizer", "settings", "max_generations")].as_integer().label("max_gen"),
+    Job.objective["names"].label("objective_omc"),
+    Job.context["omc"].label("context_omc"),
+    Job.context["cv_names"].label("cv_names"),
+)  # fmt: skip
+
+
+def _max_generations(row) -> int:
     """The job's generation cap: its optimizer's ``max_generations`` (default 100); 1 for a
     study (one generation of sample designs)."""
-    if spec.get("kind", "optimize") != "optimize":
+    if (row.kind or "optimize") != "optimize":
         return 1
-    settings = (spec.get("optimizer") or {}).get("settings") or {}
     default = StopSettings.model_fields["max_generations"].default
-    return int(settings.get("max_generations", default))
+    return int(row.max_gen if row.max_gen is not None else default)
 
 
-def _summary_fields(s, job: Job) -> dict:
+def _summary_fields(s, row) -> dict:
     gens, best = s.execute(
         select(func.count(Generation.id), func.min(Generation.best_error)).where(
-            Generation.job_id == job.id, Generation.status == "EVALUATED"
+            Generation.job_id == row.id, Generation.status == "EVALUATED"
         )
     ).one()
     return {
-        "id": job.id, "name": job.name, "status": job.status, "seed": job.seed,
-        "version": job.version, "evaluations": job.evaluations, "generations": int(gens or 0),
-        "max_generations": _max_generations(job.spec or {}),
-        "best_error": best, "created_at": job.created_at, "started_at": job.started_at,
-        "finished_at": job.finished_at,
+        "id": row.id, "name": row.name, "status": row.status, "seed": row.seed,
+        "version": row.version, "evaluations": row.evaluations, "generations": int(gens or 0),
+        "max_generations": _max_generations(row),
+        "best_error": best, "created_at": row.created_at, "started_at": row.started_at,
+        "finished_at": row.finished_at,
     }  # fmt: skip
 
 
-def _job_out(s, job: Job) -> JobOut:
-    ctx = job.context or {}
-    omc = (job.objective or {}).get("names") or ctx.get("omc") or []
+def _light(s, user, job_id: str):
+    """The caller's job as a row of :data:`_LIGHT` columns; 404 if unknown or another's."""
+    row = s.execute(select(*_LIGHT).where(Job.id == job_id[:64])).one_or_none()
+    if row is None or row.owner_id != user.id:
+        raise HTTPException(404, f"job '{job_id}' not found")
+    return row
+
+
+def _job_out(s, row, with_spec: bool = False) -> JobOut:
+    spec = None
+    if with_spec:
+        spec = s.execute(select(Job.spec).where(Job.id == row.id)).scalar_one()
+    omc = row.objective_omc or row.context_omc or []
     return JobOut(
-        **_summary_fields(s, job), spec=job.spec, error_message=job.error_message,
-        omc=list(omc), design_variables=list(ctx.get("cv_names", [])),
+        **_summary_fields(s, row), spec=spec, error_message=row.error_message,
+        omc=list(omc), design_variables=list(row.cv_names or []),
     )  # fmt: skip
 
 
-def _etag(job: Job) -> str:
-    return f'W/"{job.id}-{job.version}"'
+def _etag(row) -> str:
+    return f'W/"{row.id}-{row.version}"'
+
+
+def _check_owned(s, user, job_id: str) -> None:
+    """404 unless ``job_id`` is the caller's (one indexed column read)."""
+    owner = s.execute(select(Job.owner_id).where(Job.id == job_id[:64])).scalar_one_or_none()
+    if owner is None or owner != user.id:
+        raise HTTPException(404, f"job '{job_id}' not found")
 
 
 def _owned(s, user, job_id: str) -> Job:
+    """The caller's whole job row (for the routes that need its spec, context or result)."""
     job = get_job(s, user.id, job_id)
     if job is None:
         raise HTTPException(404, f"job '{job_id}' not found")
     return job
+
+
+#: ``?include=spec``: the job's spec in its representation (left out by default: it holds the
+#: tires' ``.tir`` texts).
+IncludeQuery = Annotated[
+    list[Literal["spec"]],
+    Query(description="Parts to include: 'spec' (the submitted spec, with the tires' .tir "
+          "texts; left out by default)"),
+]  # fmt: skip
 
 
 @router.post(
@@ -104,21 +144,23 @@ def create_job_route(spec: JobSpec, user: CurrentUser, s: SessionDep, settings: 
         job = create_job(s, user.id, spec, settings)
     except QuotaError as exc:
         raise HTTPException(429, str(exc)) from None
-    return _job_out(s, job)
+    return _job_out(s, _light(s, user, job.id), with_spec=True)
 
 
 @router.get("", response_model=list[JobSummary])
 def list_jobs_route(
     user: CurrentUser,
-    s: SessionDep,
+    s: ReadSessionDep,
     status: JobStatus | None = None,
     limit: Annotated[int, Query(ge=1, le=500)] = 100,
     offset: Annotated[int, Query(ge=0, le=1_000_000)] = 0,
 ):
     """Your jobs, newest first."""
-    return [
-        JobSummary(**_summary_fields(s, j)) for j in list_jobs(s, user.id, status, limit, offset)
-    ]
+    q = select(*_LIGHT).where(Job.owner_id == user.id)
+    if status is not None:
+        q = q.where(Job.status == status)
+    rows = s.execute(q.order_by(Job.created_at.desc()).limit(limit).offset(offset)).all()
+    return [JobSummary(**_summary_fields(s, r)) for r in rows]
 
 
 @router.get(
@@ -129,17 +171,20 @@ def list_jobs_route(
 def get_job_route(
     job_id: str,
     user: CurrentUser,
-    s: SessionDep,
+    s: ReadSessionDep,
     response: Response,
+    include: IncludeQuery = [],  # noqa: B006 - FastAPI copies query defaults
     if_none_match: Annotated[str | None, Header()] = None,
 ):
-    """One job; ``ETag: W/"<id>-<version>"`` and ``If-None-Match`` → 304."""
-    job = _owned(s, user, job_id)
-    tag = _etag(job)
+    """One job (without its spec unless ``?include=spec``); ``ETag: W/"<id>-<version>"`` and
+    ``If-None-Match`` → 304."""
+    row = _light(s, user, job_id)
+    with_spec = "spec" in include
+    tag = _etag(row) if not with_spec else _etag(row)[:-1] + '-spec"'
     if if_none_match is not None and tag in [t.strip() for t in if_none_match.split(",")]:
         return Response(status_code=304, headers={"ETag": tag})
     response.headers["ETag"] = tag
-    return _job_out(s, job)
+    return _job_out(s, row, with_spec)
 
 
 @router.post(
@@ -149,24 +194,23 @@ def get_job_route(
 )
 def cancel_job_route(job_id: str, user: CurrentUser, s: SessionDep):
     """Request cancellation: QUEUED/RUNNING → CANCELLING → CANCELLED (by the coordinator)."""
-    job = _owned(s, user, job_id)
-    if job.status == JobStatus.CANCELLING:
-        return _job_out(s, job)
-    if not cancel_job(s, job):
-        raise HTTPException(409, f"job '{job_id}' is {job.status}: nothing to cancel")
-    s.refresh(job)
-    return _job_out(s, job)
+    row = _light(s, user, job_id)
+    if row.status == JobStatus.CANCELLING:
+        return _job_out(s, row)
+    if not cancel_job(s, row):
+        raise HTTPException(409, f"job '{job_id}' is {row.status}: nothing to cancel")
+    return _job_out(s, _light(s, user, job_id))
 
 
 @router.get("/{job_id}/generations", response_model=list[GenerationOut], responses=NOT_FOUND)
 def list_generations_route(
     job_id: str,
     user: CurrentUser,
-    s: SessionDep,
+    s: ReadSessionDep,
     after: Annotated[int, Query(ge=-1, le=1_000_000)] = -1,
 ):
     """Generations with ``number > after`` (cursor polling)."""
-    _owned(s, user, job_id)
+    _check_owned(s, user, job_id)
     rows = s.scalars(
         select(Generation).where(Generation.job_id == job_id, Generation.number > after)
         .order_by(Generation.number)
@@ -183,12 +227,12 @@ def list_individuals_route(
     job_id: str,
     number: Annotated[int, Path(ge=0, le=1_000_000)],
     user: CurrentUser,
-    s: SessionDep,
+    s: ReadSessionDep,
     limit: Annotated[int, Query(ge=1, le=1000)] = 200,
     offset: Annotated[int, Query(ge=0, le=1_000_000)] = 0,
 ):
     """Individuals of generation ``number`` by index (paged)."""
-    _owned(s, user, job_id)
+    _check_owned(s, user, job_id)
     rows = s.scalars(
         select(Individual).where(Individual.job_id == job_id, Individual.generation == number)
         .order_by(Individual.index).limit(limit).offset(offset)
@@ -200,12 +244,12 @@ def list_individuals_route(
 def list_events_route(
     job_id: str,
     user: CurrentUser,
-    s: SessionDep,
+    s: ReadSessionDep,
     after: Annotated[int, Query(ge=0, le=2**31 - 1)] = 0,
     limit: Annotated[int, Query(ge=1, le=5000)] = 1000,
 ):
     """Events with ``seq > after`` in order (cursor polling)."""
-    _owned(s, user, job_id)
+    _check_owned(s, user, job_id)
     return [
         EventOut.model_validate(e, from_attributes=True)
         for e in events_after(s, job_id, after, limit)
@@ -229,8 +273,8 @@ def _stream_cursor(
     there. ``Last-Event-ID`` wins over ``?after=`` when it is a decimal number in range; any
     other value (a client's opaque id) is ignored.
     """
-    with db.transaction() as s:
-        _owned(s, user, job_id)
+    with db.read() as s:
+        _check_owned(s, user, job_id)
     cursor = after or 0
     if last_event_id is not None:
         raw = last_event_id.strip()
@@ -254,9 +298,10 @@ async def stream_job_route(
     payload (JSON). Resumes after ``Last-Event-ID`` (or ``?after=``); ends when the job ends."""
 
     def read(after: int) -> tuple[list, str]:
-        with db.transaction() as s:
+        with db.read() as s:
             rows = events_after(s, job_id, after, 500)
-            return [(e.seq, e.kind, e.payload) for e in rows], s.get(Job, job_id).status
+            status = s.execute(select(Job.status).where(Job.id == job_id)).scalar_one()
+            return [(e.seq, e.kind, e.payload) for e in rows], status
 
     while True:
         # in a worker thread: a blocking SQLite wait (busy timeout) on the event loop would
@@ -274,7 +319,7 @@ async def stream_job_route(
 
 
 @router.get("/{job_id}/best", response_model=BestOut, responses=NOT_FOUND)
-def get_best_route(job_id: str, user: CurrentUser, s: SessionDep):
+def get_best_route(job_id: str, user: CurrentUser, s: ReadSessionDep):
     """The evaluated individual with the lowest Err so far and its OMC table (target, value,
     error term [%]); ``individual`` is null before the first result (and for studies)."""
     from services.live import best_individual, live_omc_table
@@ -298,7 +343,7 @@ def get_curves_route(job_id: str, user: CurrentUser, db: DatabaseDep):
     second) and kept in memory."""
     from services.live import best_individual, job_curves
 
-    with db.transaction() as s:  # read, then simulate outside the transaction (SQLite lock)
+    with db.read() as s:  # read, then simulate outside the transaction (SQLite lock)
         job = _owned(s, user, job_id)
         ind = best_individual(s, job)
         key = (job.id, None if ind is None else ind.id)
@@ -322,7 +367,7 @@ def _finished(s, user, job_id: str) -> Job:
     response_model=ResultOut,
     responses={**NOT_FOUND, **conflict("The job has not finished (or has no result)")},
 )
-def get_result_route(job_id: str, user: CurrentUser, s: SessionDep):
+def get_result_route(job_id: str, user: CurrentUser, s: ReadSessionDep):
     """Best CVs, MF parameters, OMC vs target table, stop reason, generations, wall time."""
     return _finished(s, user, job_id).result
 
@@ -337,7 +382,7 @@ def get_result_route(job_id: str, user: CurrentUser, s: SessionDep):
 def get_result_tir_route(
     job_id: str,
     user: CurrentUser,
-    s: SessionDep,
+    s: ReadSessionDep,
     axle: Annotated[
         Literal["both", "front", "rear"],
         Query(description="A per-axle design's 'front' or 'rear' tire ('both': the tire of "

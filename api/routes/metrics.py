@@ -1,6 +1,8 @@
 """``GET /metrics``: Prometheus exposition of the service, read from its sources at scrape time.
 
-No authentication (like ``/healthz``) and not in the OpenAPI document. Every number is read
+Not in the OpenAPI document, and not for everyone: a bearer token (``TIREOPT_METRICS_TOKEN``)
+or, without one, clients on the loopback interface only (``TIREOPT_METRICS_PUBLIC`` opens it);
+the numbers are aggregates over all users. Every number is read
 when Prometheus scrapes, from the database (the one source of truth shared by the API,
 coordinator and worker processes) and the broker, so any API replica reports the same values
 and nothing is lost when a process restarts. Each app has its own
@@ -40,6 +42,7 @@ Every broker call has a timeout of at most ``timeout_s`` (1 s) and no connection
 
 from __future__ import annotations
 
+import hmac
 import logging
 import threading
 import time
@@ -48,7 +51,7 @@ from datetime import timedelta
 from typing import Any
 
 from fastapi import APIRouter, FastAPI, Request
-from fastapi.responses import Response
+from fastapi.responses import JSONResponse, Response
 from prometheus_client import CollectorRegistry
 from prometheus_client.core import (
     CounterMetricFamily,
@@ -59,7 +62,7 @@ from prometheus_client.core import (
 from prometheus_client.exposition import choose_encoder
 from sqlalchemy import func, or_, select
 
-from services.config import Settings
+from services.config import Settings, get_settings
 from services.db.engine import Database
 from services.db.models import Individual, Job, utcnow
 from services.states import JobStatus
@@ -159,7 +162,7 @@ class ServiceCollector:
     def _database(self) -> list[Metric]:
         """Jobs per state, evaluations, batch times of the window (one read transaction)."""
         cutoff = utcnow() - timedelta(seconds=WINDOW_S)
-        with self.db.transaction() as s:
+        with self.db.read() as s:
             counts = dict(s.execute(select(Job.status, func.count()).group_by(Job.status)).all())
             evaluated = s.scalar(select(func.coalesce(func.sum(Job.evaluations), 0)))
             # only jobs still running or finished within the window can have fresh batches
@@ -295,9 +298,38 @@ def render(registry: CollectorRegistry, accept: str | None) -> tuple[bytes, str]
     return encoder(registry), content_type
 
 
+#: Client addresses answered without a token when ``metrics_public`` is off.
+LOOPBACK = frozenset({"127.0.0.1", "::1"})
+
+
+def _refusal(request: Request) -> JSONResponse | None:
+    """Who may scrape (issue 21): with ``TIREOPT_METRICS_TOKEN`` set, a client sending it as
+    a bearer token; else, unless ``TIREOPT_METRICS_PUBLIC``, clients on the loopback
+    interface only. The metrics are aggregates over all users (no user appears in them)."""
+    settings = getattr(request.app.state, "settings", None) or get_settings()
+    if settings.metrics_token:
+        sent = request.headers.get("authorization", "")
+        if not hmac.compare_digest(sent.encode(), f"Bearer {settings.metrics_token}".encode()):
+            return JSONResponse(
+                {"detail": "metrics: send 'Authorization: Bearer <TIREOPT_METRICS_TOKEN>'"}, 401,
+                headers={"WWW-Authenticate": "Bearer"},
+            )  # fmt: skip
+        return None
+    host = request.client.host if request.client is not None else None
+    if settings.metrics_public or host in LOOPBACK:
+        return None
+    return JSONResponse({"detail": "metrics: answered on the loopback interface only; set "
+                         "TIREOPT_METRICS_TOKEN (or TIREOPT_METRICS_PUBLIC=1) to scrape "
+                         "from elsewhere"}, 403)  # fmt: skip
+
+
 @router.get("/metrics", include_in_schema=False)
 def metrics_route(request: Request) -> Response:
-    """Prometheus metrics (no authentication); never 500 for a failing source."""
+    """Prometheus metrics (:func:`_refusal` says who may read them); never 500 for a failing
+    source."""
+    refused = _refusal(request)
+    if refused is not None:
+        return refused
     body, content_type = render(registry_for(request.app), request.headers.get("accept"))
     return Response(content=body, media_type=content_type)
 

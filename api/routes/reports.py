@@ -28,7 +28,7 @@ _ERRORS = {**not_found("job"), **conflict("Not finished or no best individual")}
 def _report(db, user, job_id: str) -> JobReport:
     """The (cached) report; the job is read in a short transaction and the report built
     after it (building simulates for seconds: no database lock is held meanwhile)."""
-    with db.transaction() as s:
+    with db.read() as s:
         job = _finished(s, user, job_id)
         if not job.result.get("cvs"):
             raise HTTPException(409, f"job '{job_id}' has no best individual")

@@ -1,55 +1,77 @@
-"""``POST /v1/simulations``: a few tires on one vehicle through maneuvers → OMC (synchronous)."""
+"""``POST /v1/simulations``: a few tires on one vehicle through maneuvers → OMC (synchronous).
+
+The request is validated here (tires, vehicle, maneuvers, OMC, and its cost: tires ×
+integration steps ≤ ``max_simulation_steps``), then simulated in a process of the app's
+:class:`services.simulation_pool.SimulationPool` (off the event loop and out of the API
+process, stopped at ``simulation_timeout_s``: 504). A user may have
+``max_concurrent_simulations_per_user`` simulations running (429 beyond).
+"""
 
 from __future__ import annotations
 
-import math
+import threading
+from collections import Counter
+from contextlib import contextmanager
 
-from fastapi import APIRouter, HTTPException
+from fastapi import APIRouter, HTTPException, Request
 
-from api.deps import CurrentUser, SessionDep, SettingsDep
-from api.responses import TOO_LARGE, UNAUTHORIZED, not_found
+from api.deps import CurrentUser, DatabaseDep, SettingsDep
+from api.responses import SIMULATION_LIMITS, TOO_LARGE, UNAUTHORIZED, not_found
 from api.schemas import SimulationOut, SimulationRequest
+from services.simulation_pool import (
+    SimulationBusyError,
+    SimulationFailedError,
+    SimulationInput,
+    SimulationTimeoutError,
+)
 from services.spec import SpecError, parse_tire_text, vehicle_parameters
 from services.tires import get_tire
 
 router = APIRouter(prefix="/v1/simulations", tags=["simulations"], responses=UNAUTHORIZED)
 
+_RUNNING: Counter[int] = Counter()  #: simulations running per user id (this process)
+_RUNNING_LOCK = threading.Lock()
 
-@router.post(
-    "",
-    response_model=SimulationOut,
-    responses={
-        **not_found("tire"),
-        413: {**TOO_LARGE[413], "description": "Body too large or too many tires"},
-    },
-)
-def simulate_route(
-    body: SimulationRequest, user: CurrentUser, s: SessionDep, settings: SettingsDep
-):
-    """Simulate up to ``TIREOPT_MAX_SIMULATION_TIRES`` tires and return their OMC (SI)."""
-    from sim.evaluation import STATUS_LABELS, evaluate
-    from sim.maneuvers.runner import resolve
+
+@contextmanager
+def _slot(user_id: int, limit: int):
+    """One of the user's ``limit`` concurrent simulations, or 429."""
+    with _RUNNING_LOCK:
+        if _RUNNING[user_id] >= limit:
+            raise HTTPException(429, f"you already have {_RUNNING[user_id]} simulations "
+                                     f"running (limit {limit})")  # fmt: skip
+        _RUNNING[user_id] += 1
+    try:
+        yield
+    finally:
+        with _RUNNING_LOCK:
+            _RUNNING[user_id] -= 1
+
+
+def _inputs(body: SimulationRequest, user, db, settings) -> SimulationInput:
+    """The validated simulation inputs; 404/413/422 naming the field."""
+    from sim.maneuvers.catalogue import steps_per_design
     from sim.omc import get_omc, omc_names
-    from sim.tire.parameters import MFParameterBatch
 
     if len(body.tires) > settings.max_simulation_tires:
         raise HTTPException(
             413, f"tires: at most {settings.max_simulation_tires} tires per simulation"
         )
     params = []
-    for i, ref in enumerate(body.tires):
-        if ref.tire_id is not None:
-            t = get_tire(s, user.id, ref.tire_id)
-            if t is None:
-                raise HTTPException(404, f"tires[{i}].tire_id: unknown tire '{ref.tire_id}'")
-            params.append(t.parameters)
-        else:
-            params.append(parse_tire_text(f"tires[{i}].tir", ref.tir)["parameters"])
+    with db.read() as s:
+        for i, ref in enumerate(body.tires):
+            if ref.tire_id is not None:
+                t = get_tire(s, user.id, ref.tire_id)
+                if t is None:
+                    raise HTTPException(404, f"tires[{i}].tire_id: unknown tire '{ref.tire_id}'")
+                params.append(dict(t.parameters))
+            else:
+                params.append(parse_tire_text(f"tires[{i}].tir", ref.tir)["parameters"])
     try:
         vehicle = vehicle_parameters(body.vehicle)
-        batch = MFParameterBatch.from_dicts(params)
-    except ValueError as exc:
-        raise SpecError("tires", str(exc)) from None
+    except ValueError as exc:  # "vehicle.<field>: …"
+        field, _, msg = str(exc).partition(": ")
+        raise SpecError(field, msg) from None
     names = [m.name for m in body.maneuvers]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
@@ -61,12 +83,42 @@ def simulate_route(
     for n in omc:
         if get_omc(n).maneuver not in names:
             raise SpecError("omc", f"'{n}' needs maneuver '{get_omc(n).maneuver}' in 'maneuvers'")
-    ev = evaluate(
-        batch, None, vehicle, resolve([(m.name, m.settings) for m in body.maneuvers]), omc
+    steps = len(params) * steps_per_design([m.validated() for m in body.maneuvers])
+    if steps > settings.max_simulation_steps:
+        raise SpecError(
+            "maneuvers", f"tires × integration steps = {steps:.4g} exceeds the server's cap of "
+            f"{settings.max_simulation_steps:.4g} (steps = simulated time / dt_s)",
+        )  # fmt: skip
+    return SimulationInput(
+        tires=params,
+        vehicle=None if body.vehicle in (None, "default") else vehicle.model_dump(mode="json"),
+        maneuvers=[(m.name, dict(m.settings)) for m in body.maneuvers],
+        omc=omc,
     )
-    return SimulationOut(
-        omc=list(ev.names),
-        values=[[v if math.isfinite(v) else None for v in map(float, row)] for row in ev.omc],
-        status=[STATUS_LABELS[int(x)] for x in ev.status],
-        reasons=list(ev.reasons),
-    )
+
+
+@router.post(
+    "",
+    response_model=SimulationOut,
+    responses={
+        **not_found("tire"),
+        413: {**TOO_LARGE[413], "description": "Body too large or too many tires"},
+        **SIMULATION_LIMITS,
+    },
+)
+async def simulate_route(
+    body: SimulationRequest, user: CurrentUser, db: DatabaseDep, settings: SettingsDep,
+    request: Request,
+):  # fmt: skip
+    """Simulate up to ``TIREOPT_MAX_SIMULATION_TIRES`` tires and return their OMC (SI)."""
+    import asyncio
+
+    inp = await asyncio.to_thread(_inputs, body, user, db, settings)
+    with _slot(user.id, settings.max_concurrent_simulations_per_user):
+        try:
+            out = await request.app.state.simulations.run(inp)
+        except SimulationTimeoutError as exc:
+            raise HTTPException(504, str(exc)) from None
+        except (SimulationBusyError, SimulationFailedError) as exc:
+            raise HTTPException(503, str(exc)) from None
+    return SimulationOut(**out)

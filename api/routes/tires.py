@@ -7,26 +7,32 @@ import math
 import numpy as np
 from fastapi import APIRouter, HTTPException
 
-from api.deps import CurrentUser, DatabaseDep, SessionDep
-from api.responses import TOO_LARGE, UNAUTHORIZED, not_found
+from api.deps import CurrentUser, DatabaseDep, ReadSessionDep, SessionDep, SettingsDep
+from api.responses import TOO_LARGE, TOO_MANY_TIRES, UNAUTHORIZED, not_found
 from api.schemas import CVValue, TireCurvesOut, TireOut, TireSummary, TireUpload
-from services.tires import create_tire, get_tire, list_tires
+from services.tires import TireQuotaError, create_tire, get_tire, list_tires
 
 router = APIRouter(prefix="/v1/tires", tags=["tires"], responses=UNAUTHORIZED)
 
 NOT_FOUND = not_found("tire")
 
 
-@router.post("", status_code=201, response_model=TireOut, responses=TOO_LARGE)
-def upload_tire_route(body: TireUpload, user: CurrentUser, s: SessionDep):
-    """Store a ``.tir`` file (parsed: a bad file is 422 naming the line)."""
-    return TireOut.model_validate(
-        create_tire(s, user.id, body.name, body.tir), from_attributes=True
-    )
+@router.post(
+    "", status_code=201, response_model=TireOut,
+    responses={**TOO_LARGE, **TOO_MANY_TIRES},
+)  # fmt: skip
+def upload_tire_route(body: TireUpload, user: CurrentUser, s: SessionDep, settings: SettingsDep):
+    """Store a ``.tir`` file (parsed: a bad file is 422 naming the line; at most
+    ``TIREOPT_MAX_TIRES_PER_USER`` tires per user, 429 beyond)."""
+    try:
+        tire = create_tire(s, user.id, body.name, body.tir, settings.max_tires_per_user)
+    except TireQuotaError as exc:
+        raise HTTPException(429, str(exc)) from None
+    return TireOut.model_validate(tire, from_attributes=True)
 
 
 @router.get("", response_model=list[TireSummary])
-def list_tires_route(user: CurrentUser, s: SessionDep):
+def list_tires_route(user: CurrentUser, s: ReadSessionDep):
     """Your tires, oldest first."""
     return [TireSummary.model_validate(t, from_attributes=True) for t in list_tires(s, user.id)]
 
@@ -39,13 +45,13 @@ def _owned(s, user, tire_id: str):
 
 
 @router.get("/{tire_id}", response_model=TireOut, responses=NOT_FOUND)
-def get_tire_route(tire_id: str, user: CurrentUser, s: SessionDep):
+def get_tire_route(tire_id: str, user: CurrentUser, s: ReadSessionDep):
     """One tire with its MF parameters (SI)."""
     return TireOut.model_validate(_owned(s, user, tire_id), from_attributes=True)
 
 
 @router.get("/{tire_id}/cvs", response_model=list[CVValue], responses=NOT_FOUND)
-def get_tire_cvs_route(tire_id: str, user: CurrentUser, s: SessionDep):
+def get_tire_cvs_route(tire_id: str, user: CurrentUser, s: ReadSessionDep):
     """The tire's characteristic values (catalogue SI units; null where undefined)."""
     from sim.tire.cv_catalogue import cv_names, get_cv
     from sim.tire.cv_translate import mf_to_cv
@@ -67,6 +73,6 @@ def get_tire_curves_route(tire_id: str, user: CurrentUser, db: DatabaseDep):
     from services.live import tire_curves
     from sim.tire.parameters import MFParameterBatch
 
-    with db.transaction() as s:
+    with db.read() as s:
         params = dict(_owned(s, user, tire_id).parameters)
     return TireCurvesOut.model_validate(tire_curves(MFParameterBatch.from_dict(params)))

@@ -157,7 +157,7 @@ async function jobsPage(signal) {
 
 // ---------------------------------------------------------------------------- job page
 async function jobPage(id, signal) {
-  const job = await api(`/v1/jobs/${id}`, { signal });
+  const job = await api(`/v1/jobs/${id}?include=spec`, { signal });  // the spec once: polls leave it out
   const el = (i) => h("div", { id: i, class: "panel" });
   const head = h("div", { id: "job-head" });
   const panels = { conv: el("convergence-chart"), pop: el("population-chart"), scatter: el("scatter-chart"),
@@ -263,9 +263,9 @@ async function jobPage(id, signal) {
         again = false;
         const [j, gens, best] = await Promise.all([api(`/v1/jobs/${id}`, { signal }), api(`/v1/jobs/${id}/generations`, { signal }),
           api(`/v1/jobs/${id}/best`, { signal })]);
-        drawHead(j); drawConvergence(gens); drawSurrogate(gens); drawOmc(best, j.spec.kind);
+        drawHead(j); drawConvergence(gens); drawSurrogate(gens); drawOmc(best, job.spec.kind);
         const bestId = best.individual ? best.individual.id : null;
-        if (j.spec.kind === undefined || j.spec.kind === "optimize") {
+        if (job.spec.kind === undefined || job.spec.kind === "optimize") {
           if (bestId !== curvesFor || curvesFor === undefined) { curvesFor = bestId; drawCurves(await api(`/v1/jobs/${id}/curves`, { signal })); }
         }
       } while (again && !signal.aborted);

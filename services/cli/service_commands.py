@@ -250,6 +250,56 @@ def keys_create_command(
     print(key)
 
 
+@keys_app.command("list")
+@guarded
+def keys_list_command(
+    user: Annotated[str | None, typer.Option("--user", help="Only this user's keys.")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+    database_url: DbOption = None,
+) -> None:
+    """List the API keys (prefix, user, created, revoked); the secrets are never stored."""
+    from services.db.engine import Database
+    from services.db.migrate import ensure_schema
+    from services.security import list_keys
+
+    url = _settings(database_url).database_url
+    ensure_schema(url)
+    db = Database(url)
+    with db.read() as s:
+        rows = list_keys(s, user)
+    db.dispose()
+    if as_json:
+        print(json.dumps(rows, indent=2, default=str))
+        return
+    if not rows:
+        print("no keys")
+    for r in rows:
+        state = "active" if r["revoked_at"] is None else f"revoked {r['revoked_at']:%Y-%m-%d %H:%M}"
+        print(f"{r['prefix']}  {r['user']}  created {r['created_at']:%Y-%m-%d %H:%M}  {state}")
+
+
+@keys_app.command("revoke")
+@guarded
+def keys_revoke_command(
+    prefix: Annotated[str, typer.Argument(help="The key's prefix (from `keys list`) or key.")],
+    database_url: DbOption = None,
+) -> None:
+    """Revoke an API key at once (its next request is 401)."""
+    from services.db.engine import Database
+    from services.db.migrate import ensure_schema
+    from services.security import revoke_key
+
+    url = _settings(database_url).database_url
+    ensure_schema(url)
+    db = Database(url)
+    with db.transaction() as s:
+        done = revoke_key(s, prefix)
+    db.dispose()
+    if not done:
+        fail(f"prefix: no active key '{prefix}'")
+    print(f"revoked {prefix}")
+
+
 @db_app.command("upgrade")
 @guarded
 def db_upgrade_command(

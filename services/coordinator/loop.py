@@ -31,6 +31,7 @@ from collections.abc import Callable
 from datetime import timedelta
 
 import numpy as np
+from sqlalchemy import exc as sa_exc
 from sqlalchemy import func, insert, or_, select, update
 from sqlalchemy.orm import Session, defer
 
@@ -42,12 +43,13 @@ from services.coordinator import surrogate_lsq as sgl
 from services.db.engine import Database
 from services.db.events import append_event, append_events
 from services.db.models import Generation, Individual, Job, utcnow
-from services.evaluation import BatchRequest, BatchResult, simulate_tire_omc
+from services.evaluation import BatchRequest, BatchResult, describe_exception, simulate_tire_omc
 from services.executors.base import Executor
 from services.objective import complete_ranges, objective_of, omc_matrix
 from services.results import build_result
 from services.results_store import (
     QUEUE_OWNER,
+    fail_job,
     fail_lost_rows,
     individual_payload,
     record_batch_failure,
@@ -62,6 +64,12 @@ from services.states import (
 )
 
 log = logging.getLogger("tireopt.coordinator")
+
+#: Database errors of the connection, not of the job's data: a restarted or busy server, a
+#: lock timeout, a dropped connection (a data error, e.g. a value a column refuses, fails
+#: the job instead).
+TRANSIENT_DB_ERRORS = (sa_exc.OperationalError, sa_exc.InterfaceError, sa_exc.TimeoutError,
+                       sa_exc.DisconnectionError)  # fmt: skip
 
 _OPEN = (IndividualStatus.PENDING, IndividualStatus.LEASED)
 
@@ -178,14 +186,41 @@ class Coordinator:
 
     # ------------------------------------------------------------------ one pass
     def run_once(self) -> bool:
-        """One pass over stored results and active jobs; True if anything happened."""
+        """One pass over stored results and active jobs; True if anything happened.
+
+        Jobs are isolated (issue 21): an exception while starting, advancing or finishing one
+        job fails that job with the cause (:meth:`_isolated`); the others go on.
+        """
         busy = False
         for res in self.executor.completed():
             busy = True
-            self.store_results(res)
+            self._isolated(res.job_id, lambda res=res: self.store_results(res) > 0)
         for job_id in self._active_jobs():
-            busy |= self._step(job_id)
+            busy |= self._isolated(job_id, lambda job_id=job_id: self._step(job_id))
         return busy
+
+    def _isolated(self, job_id: str, step: Callable[[], bool]) -> bool:
+        """``step()`` of one job (its :meth:`_step`, or storing one of its batches), with
+        what it raises kept to this job.
+
+        A lost or busy database connection (:data:`TRANSIENT_DB_ERRORS`) is nobody's fault:
+        the job is left as it is and retried at the next pass (every step is one
+        transaction, so nothing half-done remains). Anything else ends the job FAILED with
+        the exception and where it was raised (:func:`services.evaluation.describe_exception`).
+        """
+        try:
+            return step()
+        except TRANSIENT_DB_ERRORS:
+            log.warning("job %s: database unavailable; retried at the next pass", job_id,
+                        exc_info=True, extra={"job_id": job_id})  # fmt: skip
+            return False
+        except Exception as exc:
+            log.exception("job %s failed in the coordinator", job_id, extra={"job_id": job_id})
+            try:
+                self._fail(job_id, f"coordinator: {describe_exception(exc)}")
+            except TRANSIENT_DB_ERRORS:
+                log.warning("job %s: could not store its failure; retried", job_id)
+            return True
 
     def _active_jobs(self) -> list[str]:
         """Active jobs this coordinator holds (claims free or expired job leases, renews its own).
@@ -400,15 +435,13 @@ class Coordinator:
         log.info("job %s cancelled", job_id)
 
     def _fail(self, job_id: str, message: str) -> None:
+        """End the job FAILED with ``message`` (its open rows ABANDONED, ``fail_job``)."""
         self._forget(job_id)
         with self.db.transaction() as s:
-            job = s.get(Job, job_id, with_for_update=True)
-            if job.status not in ACTIVE_JOB:
+            job = _job(s, job_id, lock=True)
+            if job is None or job.status not in ACTIVE_JOB:
                 return
-            job.status = JobStatus.FAILED
-            job.error_message = message
-            job.finished_at = utcnow()
-            append_event(s, job_id, "status", {"status": JobStatus.FAILED, "error": message})
+            fail_job(s, job_id, message, utcnow())
         log.warning("job %s failed: %s", job_id, message)
 
     def _reclaim(self, job_id: str) -> bool:

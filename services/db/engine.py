@@ -1,10 +1,12 @@
 """Engines and transactions: SQLite in WAL mode with a busy timeout, PostgreSQL as is.
 
 SQLite notes: WAL lets readers run beside the one writer; ``busy_timeout`` makes a writer
-wait instead of failing at once; and every transaction starts with ``BEGIN IMMEDIATE`` so a
-read-then-write transaction takes the write lock up front (otherwise SQLite raises
+wait instead of failing at once; and every write transaction starts with ``BEGIN IMMEDIATE``
+so a read-then-write transaction takes the write lock up front (otherwise SQLite raises
 SQLITE_BUSY on the upgrade *without* waiting). See SQLAlchemy's pysqlite notes, "Serializable
-isolation / Savepoints / Transactional DDL".
+isolation / Savepoints / Transactional DDL". A read-only transaction
+(:meth:`Database.read`) starts with a plain ``BEGIN`` instead: under WAL it never waits for
+the writer, so polls stay fast while a job writes (issue 21).
 """
 
 from __future__ import annotations
@@ -17,6 +19,8 @@ from sqlalchemy.orm import Session, sessionmaker
 
 #: Milliseconds a SQLite writer waits for the lock.
 SQLITE_BUSY_TIMEOUT_MS = 30_000
+#: Execution option of a read-only transaction (:meth:`Database.read`).
+READ_ONLY = "tireopt_read_only"
 
 
 def make_engine(url: str) -> Engine:
@@ -36,7 +40,8 @@ def make_engine(url: str) -> Engine:
 
         @event.listens_for(engine, "begin")
         def _begin(conn) -> None:
-            conn.exec_driver_sql("BEGIN IMMEDIATE")
+            read = conn.get_execution_options().get(READ_ONLY, False)
+            conn.exec_driver_sql("BEGIN" if read else "BEGIN IMMEDIATE")
 
         return engine
     return create_engine(url, pool_pre_ping=True)
@@ -54,6 +59,15 @@ class Database:
     def transaction(self) -> Iterator[Session]:
         """One transaction: commit on success, roll back on any exception."""
         with self._sessions() as session, session.begin():
+            yield session
+
+    @contextmanager
+    def read(self) -> Iterator[Session]:
+        """A read-only transaction: no write lock (SQLite: deferred ``BEGIN``); a write in it
+        is an error on SQLite (it would need the lock it did not take) and is rolled back."""
+        with self._sessions() as session:  # closing ends the transaction (a rollback), and
+            # leaves the objects read detached but loaded (a rollback would expire them)
+            session.connection(execution_options={READ_ONLY: True})
             yield session
 
     def dispose(self) -> None:

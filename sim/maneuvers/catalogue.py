@@ -20,10 +20,18 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 KMH = 1.0 / 3.6
 DEG = math.pi / 180.0
+
+#: Longest simulated time of one maneuver run [s] (the default ramp steer lasts 91 s; ISO
+#: 4138's slowest continuous steer, 180° at 0.5 °/s, 361 s).
+MAX_DURATION_S = 900.0
+#: Most integration steps of one maneuver run (duration / dt): what memory and time scale with.
+MAX_STEPS = 100_000
+#: Largest steering-wheel amplitude a setting may give [deg] (three turns).
+MAX_DELTA_H_DEG = 1080.0
 
 
 @dataclass(frozen=True)
@@ -46,9 +54,10 @@ class Program:
 
 
 class ManeuverSettings(BaseModel):
-    """Common base: a frozen, strictly validated settings model."""
+    """Common base: a frozen, strictly validated settings model (finite numbers only; one run
+    at most :data:`MAX_DURATION_S` simulated seconds and :data:`MAX_STEPS` steps)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     name: ClassVar[str]
     title: ClassVar[str]
@@ -58,6 +67,32 @@ class ManeuverSettings(BaseModel):
     def calibration(self) -> tuple[float, float] | None:
         """``(speed [m/s], a_y target [m/s²])`` if the amplitude is per-individual."""
         return None
+
+    def duration_s(self) -> float:
+        """Simulated time of one run [s] (the longest: a run may end earlier)."""
+        raise NotImplementedError
+
+    def steps(self, dt_scale: float = 1.0) -> int:
+        """Integration steps of one run: ``duration / dt``."""
+        return round(self.duration_s() / (self.dt_s * dt_scale))
+
+    @model_validator(mode="after")
+    def _bounded_run(self) -> ManeuverSettings:
+        duration = self.duration_s()
+        if not duration <= MAX_DURATION_S:
+            raise ValueError(
+                f"the run would last {duration:.4g} s of simulated time (at most "
+                f"{MAX_DURATION_S:g} s): {self._duration_fields()}"
+            )
+        if self.steps() > MAX_STEPS:
+            raise ValueError(
+                f"dt_s: {duration:.4g} s at a step of {self.dt_s:g} s is {self.steps()} steps "
+                f"(at most {MAX_STEPS}); take a larger dt_s or a shorter run"
+            )
+        return self
+
+    def _duration_fields(self) -> str:
+        return "shorten it"
 
     def si_settings(self) -> dict[str, float]:
         """Settings the OMC extraction reads, SI units."""
@@ -101,8 +136,8 @@ class RampSteer(ManeuverSettings):
     rate_deg_s: float = Field(2.0, gt=0, le=50, description="Steering-wheel angle rate [deg/s]")
     delta_h_max_deg: float = Field(180.0, gt=0, le=720, description="Final SWA [deg]")
     t_start_s: float = Field(1.0, ge=0, le=10, description="Straight running before the ramp [s]")
-    ay_fit_lo: float = Field(1.0, ge=0, description="Lower end of the fit band [m/s²]")
-    ay_fit_hi: float = Field(4.0, gt=0, description="Upper end of the fit band [m/s²]")
+    ay_fit_lo: float = Field(1.0, ge=0, le=15, description="Lower end of the fit band [m/s²]")
+    ay_fit_hi: float = Field(4.0, gt=0, le=15, description="Upper end of the fit band [m/s²]")
     end_drop: float = Field(
         0.02, ge=0, lt=1, description="End once a_y fell by this fraction below its maximum [-]"
     )
@@ -111,9 +146,21 @@ class RampSteer(ManeuverSettings):
         return {"rate": self.rate_deg_s * DEG, "ay_fit_lo": self.ay_fit_lo,
                 "ay_fit_hi": self.ay_fit_hi}  # fmt: skip
 
+    def duration_s(self) -> float:
+        return self.t_start_s + self.delta_h_max_deg / self.rate_deg_s
+
+    def _duration_fields(self) -> str:
+        return "t_start_s + delta_h_max_deg / rate_deg_s; raise rate_deg_s or lower delta_h_max_deg"
+
+    @model_validator(mode="after")
+    def _fit_band(self) -> RampSteer:
+        if not self.ay_fit_lo < self.ay_fit_hi:
+            raise ValueError(f"ay_fit_lo: {self.ay_fit_lo:g} must be below ay_fit_hi "
+                             f"({self.ay_fit_hi:g}) m/s²")  # fmt: skip
+        return self
+
     def _program(self, dt: float, amplitude: np.ndarray | None) -> Program:
-        duration = self.t_start_s + self.delta_h_max_deg / self.rate_deg_s
-        t = self._grid(duration, dt)
+        t = self._grid(self.duration_s(), dt)
         dh = self.rate_deg_s * DEG * np.clip(t - self.t_start_s, 0.0, None)
         v = self.speed_kmh * KMH
         return Program(dt, dh[None, :], v, np.full(t.size, v), np.zeros(t.size),
@@ -133,14 +180,19 @@ class StepSteer(ManeuverSettings):
     speed_kmh: float = Field(80.0, gt=5, le=250, description="Constant speed [km/h]")
     ay_target: float = Field(4.0, gt=0, le=12, description="Steady-state a_y of the step [m/s²]")
     delta_h_deg: float | None = Field(
-        None, description="Fixed SWA step [deg] instead of the a_y target"
+        None,
+        ge=-MAX_DELTA_H_DEG,
+        le=MAX_DELTA_H_DEG,
+        description="Fixed SWA step [deg] instead of the a_y target",
     )
     rise_time_s: float = Field(
         0.1, gt=0, le=1, description="0–100 % SWA rise time [s] (ISO 7401: 200–500 deg/s)"
     )
     t_start_s: float = Field(1.0, ge=0.2, le=10, description="Straight running before [s]")
     hold_s: float = Field(4.0, ge=2, le=30, description="Time held after the step [s]")
-    steady_window_s: float = Field(1.0, gt=0, description="Window for the steady state [s]")
+    steady_window_s: float = Field(
+        1.0, gt=0, le=30, description="Window for the steady state, at most hold_s [s]"
+    )
 
     def calibration(self) -> tuple[float, float] | None:
         return None if self.delta_h_deg is not None else (self.speed_kmh * KMH, self.ay_target)
@@ -148,9 +200,19 @@ class StepSteer(ManeuverSettings):
     def si_settings(self) -> dict[str, float]:
         return {"steady_window": self.steady_window_s}
 
+    def duration_s(self) -> float:
+        return self.t_start_s + self.rise_time_s + self.hold_s
+
+    @model_validator(mode="after")
+    def _window(self) -> StepSteer:
+        if self.steady_window_s > self.hold_s:
+            raise ValueError(f"steady_window_s: {self.steady_window_s:g} s must not exceed "
+                             f"hold_s ({self.hold_s:g} s)")  # fmt: skip
+        return self
+
     def _program(self, dt: float, amplitude: np.ndarray | None) -> Program:
         a = self._amplitude(self.delta_h_deg, amplitude)
-        t = self._grid(self.t_start_s + self.rise_time_s + self.hold_s, dt)
+        t = self._grid(self.duration_s(), dt)
         shape = np.clip((t - self.t_start_s) / self.rise_time_s, 0.0, 1.0)
         v = self.speed_kmh * KMH
         return Program(dt, a[:, None] * shape[None, :], v, np.full(t.size, v), np.zeros(t.size),
@@ -172,17 +234,22 @@ class SingleSine(ManeuverSettings):
     ay_target: float = Field(
         6.0, gt=0, le=12, description="Steady-state a_y of the amplitude [m/s²]"
     )
-    delta_h_deg: float | None = Field(None, description="Fixed SWA amplitude [deg]")
+    delta_h_deg: float | None = Field(
+        None, ge=-MAX_DELTA_H_DEG, le=MAX_DELTA_H_DEG, description="Fixed SWA amplitude [deg]"
+    )
     t_start_s: float = Field(1.0, ge=0.2, le=10, description="Straight running before [s]")
     after_s: float = Field(3.0, ge=2, le=30, description="Free running after the period [s]")
 
     def calibration(self) -> tuple[float, float] | None:
         return None if self.delta_h_deg is not None else (self.speed_kmh * KMH, self.ay_target)
 
+    def duration_s(self) -> float:
+        return self.t_start_s + 1.0 / self.frequency_hz + self.after_s
+
     def _program(self, dt: float, amplitude: np.ndarray | None) -> Program:
         a = self._amplitude(self.delta_h_deg, amplitude)
         period = 1.0 / self.frequency_hz
-        t = self._grid(self.t_start_s + period + self.after_s, dt)
+        t = self._grid(self.duration_s(), dt)
         tau = t - self.t_start_s
         shape = np.where((tau >= 0) & (tau <= period), np.sin(2 * np.pi * tau / period), 0.0)
         v = self.speed_kmh * KMH
@@ -207,17 +274,27 @@ class FrequencyResponse(ManeuverSettings):
     ay_target: float = Field(
         3.0, gt=0, le=8, description="Steady-state a_y of the amplitude (linear range) [m/s²]"
     )
-    delta_h_deg: float | None = Field(None, description="Fixed SWA amplitude [deg]")
+    delta_h_deg: float | None = Field(
+        None, ge=-MAX_DELTA_H_DEG, le=MAX_DELTA_H_DEG, description="Fixed SWA amplitude [deg]"
+    )
     t_start_s: float = Field(1.0, ge=0.2, le=10, description="Straight running before [s]")
 
     def calibration(self) -> tuple[float, float] | None:
         return None if self.delta_h_deg is not None else (self.speed_kmh * KMH, self.ay_target)
 
-    def _program(self, dt: float, amplitude: np.ndarray | None) -> Program:
+    def duration_s(self) -> float:
+        return self.t_start_s + self.sweep_s + 1.0
+
+    @model_validator(mode="after")
+    def _sweep(self) -> FrequencyResponse:
         if self.f_end_hz <= self.f_start_hz:
-            raise ValueError("frequency_response: f_end_hz must exceed f_start_hz")
+            raise ValueError(f"f_end_hz: {self.f_end_hz:g} Hz must exceed f_start_hz "
+                             f"({self.f_start_hz:g} Hz)")  # fmt: skip
+        return self
+
+    def _program(self, dt: float, amplitude: np.ndarray | None) -> Program:
         a = self._amplitude(self.delta_h_deg, amplitude)
-        t = self._grid(self.t_start_s + self.sweep_s + 1.0, dt)
+        t = self._grid(self.duration_s(), dt)
         tau = np.clip(t - self.t_start_s, 0.0, self.sweep_s)
         k = math.log(self.f_end_hz / self.f_start_hz)
         phase = 2 * np.pi * self.f_start_hz * self.sweep_s / k * np.expm1(k * tau / self.sweep_s)
@@ -249,9 +326,12 @@ class StraightBraking(ManeuverSettings):
     def si_settings(self) -> dict[str, float]:
         return {"stop_speed": self.stop_speed}
 
+    def duration_s(self) -> float:
+        return self.t_start_s + 2.0 * self.speed_kmh * KMH / 7.0  # ample for μ >= 0.35
+
     def _program(self, dt: float, amplitude: np.ndarray | None) -> Program:
         v = self.speed_kmh * KMH
-        t = self._grid(self.t_start_s + 2.0 * v / 7.0, dt)  # ample for μ >= 0.35
+        t = self._grid(self.duration_s(), dt)
         brake = self.decel_demand * np.clip((t - self.t_start_s) / self.ramp_s, 0.0, 1.0)
         v_ref = np.where(t < self.t_start_s, v, np.nan)
         return Program(dt, np.zeros((1, t.size)), v, v_ref, brake, stop_speed=self.stop_speed,
@@ -269,7 +349,12 @@ class BrakingInTurn(ManeuverSettings):
     )
     speed_kmh: float = Field(80.0, gt=20, le=200, description="Initial speed [km/h]")
     ay_initial: float = Field(5.0, gt=0, le=10, description="Initial lateral acceleration [m/s²]")
-    delta_h_deg: float | None = Field(None, description="Fixed SWA [deg] instead of the a_y")
+    delta_h_deg: float | None = Field(
+        None,
+        ge=-MAX_DELTA_H_DEG,
+        le=MAX_DELTA_H_DEG,
+        description="Fixed SWA [deg] instead of the a_y",
+    )
     decel: float = Field(4.0, gt=0, le=15, description="Demanded deceleration [m/s²]")
     t_brake_s: float = Field(4.0, ge=2, le=20, description="Brake onset (steady circle before)")
     ramp_s: float = Field(0.2, gt=0, le=1, description="Brake demand rise time [s]")
@@ -281,10 +366,13 @@ class BrakingInTurn(ManeuverSettings):
     def si_settings(self) -> dict[str, float]:
         return {"ay_initial": self.ay_initial, "decel": self.decel, "t_eval": self.t_eval_s}
 
+    def duration_s(self) -> float:
+        return self.t_brake_s + self.t_eval_s + 1.0
+
     def _program(self, dt: float, amplitude: np.ndarray | None) -> Program:
         a = self._amplitude(self.delta_h_deg, amplitude)
         v = self.speed_kmh * KMH
-        t = self._grid(self.t_brake_s + self.t_eval_s + 1.0, dt)
+        t = self._grid(self.duration_s(), dt)
         shape = np.clip((t - 0.5) / 1.0, 0.0, 1.0)
         brake = self.decel * np.clip((t - self.t_brake_s) / self.ramp_s, 0.0, 1.0)
         v_ref = np.where(t < self.t_brake_s, v, np.nan)
@@ -305,9 +393,12 @@ class StraightRunning(ManeuverSettings):
     speed_kmh: float = Field(100.0, gt=10, le=250, description="Constant speed [km/h]")
     t_start_s: float = Field(2.0, ge=0.5, le=10, description="Settling before evaluation [s]")
 
+    def duration_s(self) -> float:
+        return self.t_start_s + 100.0 / (self.speed_kmh * KMH) + 2.5
+
     def _program(self, dt: float, amplitude: np.ndarray | None) -> Program:
         v = self.speed_kmh * KMH
-        t = self._grid(self.t_start_s + 100.0 / v + 2.5, dt)
+        t = self._grid(self.duration_s(), dt)
         return Program(dt, np.zeros((1, t.size)), v, np.full(t.size, v), np.zeros(t.size),
                        meta={"t_event": self.t_start_s, "speed": v})  # fmt: skip
 
@@ -324,7 +415,9 @@ class Weave(ManeuverSettings):
     speed_kmh: float = Field(100.0, gt=20, le=250, description="Constant speed [km/h]")
     frequency_hz: float = Field(0.2, gt=0.05, le=2, description="Weave frequency [Hz]")
     ay_target: float = Field(2.0, gt=0, le=6, description="Steady a_y of the amplitude [m/s²]")
-    delta_h_deg: float | None = Field(None, description="Fixed SWA amplitude [deg]")
+    delta_h_deg: float | None = Field(
+        None, ge=-MAX_DELTA_H_DEG, le=MAX_DELTA_H_DEG, description="Fixed SWA amplitude [deg]"
+    )
     settle_cycles: int = Field(1, ge=1, le=5, description="Cycles before the analysis [-]")
     cycles: int = Field(2, ge=1, le=10, description="Analysed cycles [-]")
     t_start_s: float = Field(1.0, ge=0.2, le=10, description="Straight running before [s]")
@@ -332,10 +425,13 @@ class Weave(ManeuverSettings):
     def calibration(self) -> tuple[float, float] | None:
         return None if self.delta_h_deg is not None else (self.speed_kmh * KMH, self.ay_target)
 
+    def duration_s(self) -> float:
+        return self.t_start_s + (self.settle_cycles + self.cycles) / self.frequency_hz
+
     def _program(self, dt: float, amplitude: np.ndarray | None) -> Program:
         a = self._amplitude(self.delta_h_deg, amplitude)
         period = 1.0 / self.frequency_hz
-        t = self._grid(self.t_start_s + (self.settle_cycles + self.cycles) * period, dt)
+        t = self._grid(self.duration_s(), dt)
         tau = np.clip(t - self.t_start_s, 0.0, None)
         shape = np.sin(2 * np.pi * self.frequency_hz * tau)
         v = self.speed_kmh * KMH
@@ -352,6 +448,20 @@ MANEUVERS: dict[str, type[ManeuverSettings]] = {cls.name: cls for cls in _ORDER}
 #: The default maneuver set (the method's five: static, dynamic, transient, frequency, braking).
 DEFAULT_MANEUVERS = ("ramp_steer", "single_sine", "step_steer", "frequency_response",
                      "straight_braking")  # fmt: skip
+
+
+def steps_per_design(maneuvers: list[ManeuverSettings]) -> int:
+    """Integration steps one design takes through ``maneuvers``: each run's steps, plus a
+    calibration ramp steer (:mod:`sim.maneuvers.runner`) for every calibrated maneuver — an
+    upper bound (the runner shares a ramp steer at the same speed). What a batch's time and
+    memory scale with; servers cap it (``services.config.Settings.max_job_steps``)."""
+    total = 0
+    for m in maneuvers:
+        total += m.steps()
+        cal = m.calibration()
+        if cal is not None:
+            total += RampSteer(speed_kmh=cal[0] / KMH, end_drop=0.0).steps()
+    return total
 
 
 def maneuver_names() -> list[str]:
@@ -376,4 +486,7 @@ def maneuver_settings(name: str, settings: dict | None = None) -> ManeuverSettin
     except ValidationError as exc:
         err = exc.errors()[0]
         loc = ".".join(str(x) for x in err["loc"])
-        raise ValueError(f"maneuver {name}: field {loc}: {err['msg']}") from None
+        msg = err["msg"].removeprefix("Value error, ")
+        if not loc:  # a check across fields: the message names them
+            raise ValueError(f"maneuver {name}: {msg}") from None
+        raise ValueError(f"maneuver {name}: field {loc}: {msg}") from None

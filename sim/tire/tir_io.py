@@ -368,6 +368,57 @@ class TirFile:
         return [s for s in self.sections if s.kind in ("table", "vendor")]
 
 
+#: Keys the model divides by or takes logarithms of: ``key -> why`` (all must be > 0).
+POSITIVE_KEYS: dict[str, str] = {
+    "FNOMIN": "every load term is relative to the nominal load",
+    "UNLOADED_RADIUS": "moments, rolling radius and slip speeds scale with it",
+    "LONGVL": "the speed terms are relative to the reference speed",
+    "NOMPRES": "the pressure terms are relative to the nominal pressure",
+    "LFZO": "it scales the nominal load",
+    "LMUY": "the residual-torque slope divides by it",
+    "VERTICAL_STIFFNESS": "the deflection and the contact patch divide by it",
+    "LONGITUDINAL_STIFFNESS": "the relaxation length is the slip stiffness over it",
+    "LATERAL_STIFFNESS": "the relaxation length is the cornering stiffness over it",
+    "WIDTH": "the contact patch scales with it",
+}
+#: Ranges ``(low key, high key)`` that must be ordered low < high.
+ORDERED_KEYS: tuple[tuple[str, str], ...] = (
+    ("FZMIN", "FZMAX"), ("KPUMIN", "KPUMAX"), ("ALPMIN", "ALPMAX"), ("CAMMIN", "CAMMAX"),
+    ("PRESMIN", "PRESMAX"),
+)  # fmt: skip
+
+
+def _check_model_values(params: dict[str, float], owners: dict[str, TirEntry],
+                        path: str | None) -> None:  # fmt: skip
+    """The values the model needs must make sense: :data:`POSITIVE_KEYS` > 0,
+    :data:`ORDERED_KEYS` ordered, the rim inside the tire, and (MF 6.x) a real root of the
+    loaded-radius relation. A :class:`TirError` names the key and its line."""
+
+    def fail(key: str, reason: str) -> TirError:
+        entry = owners.get(key)
+        where = "" if entry is not None else " (the filled default)"
+        return TirError(reason + where, path=path, line=entry.line if entry else None, key=key)
+
+    for key, why in POSITIVE_KEYS.items():
+        v = params.get(key)
+        if v is not None and not v > 0:
+            raise fail(key, f"must be > 0 (got {format_number(v)}): {why}")
+    for lo, hi in ORDERED_KEYS:
+        if lo in params and hi in params and not params[lo] < params[hi]:
+            raise fail(hi, f"must exceed {lo} (got {format_number(params[hi])} <= "
+                           f"{format_number(params[lo])})")  # fmt: skip
+    rim, r0 = params.get("RIM_RADIUS"), params["UNLOADED_RADIUS"]
+    if rim is not None and not 0 <= rim < r0:
+        raise fail("RIM_RADIUS", f"must lie in [0, UNLOADED_RADIUS = {format_number(r0)}) m "
+                                 f"(got {format_number(rim)})")  # fmt: skip
+    cz, qfz2 = params.get("VERTICAL_STIFFNESS"), params.get("Q_FZ2")
+    fittyp = params.get("FITTYP")
+    mf6 = fittyp in (61.0, 62.0) and cz is not None and qfz2 is not None
+    if mf6 and (cz * r0 / params["FNOMIN"]) ** 2 - 4 * qfz2 < 0:
+        raise fail("Q_FZ2", "the loaded radius (a root, sim.tire.mf_extras) needs "
+                   "(VERTICAL_STIFFNESS UNLOADED_RADIUS / FNOMIN)^2 >= 4 Q_FZ2")  # fmt: skip
+
+
 # ============================================================================ parsing
 def _split_comment(text: str) -> tuple[str, str | None]:
     """Split at the first ``$`` outside quotes: ``(code, comment-or-None)``."""
@@ -633,6 +684,20 @@ def parse_tir(text: str, path: str | os.PathLike[str] | None = None) -> TirFile:
     units = {e.key: str(e.value) for e in units_sec.entries()} if units_sec else {}
     _convert(sections, _unit_factors(units_sec, spath))
 
+    for sec in sections:  # 1e999 parses as inf: no term of the model can take it
+        for item in sec.items:
+            bad = None
+            if isinstance(item, TirEntry) and isinstance(item.value, float):
+                bad = None if math.isfinite(item.value) else item.raw
+                key = item.key
+            elif isinstance(item, TirTableRow):
+                vals = [v for v in item.values if isinstance(v, float)]
+                bad = next((str(v) for v in vals if not math.isfinite(v)), None)
+                key = None
+            if bad is not None:
+                raise TirError(f"value {bad!r} is not a finite number", path=spath,
+                               line=item.line, key=key)  # fmt: skip
+
     owners = _owners(sections)
     params: dict[str, float] = {}
     strings: dict[str, str] = {}
@@ -662,7 +727,7 @@ def parse_tir(text: str, path: str | os.PathLike[str] | None = None) -> TirFile:
             )
         try:
             version = version_of_fittyp(fittyp_entry.value)
-        except ValueError:
+        except (ValueError, OverflowError):
             allowed = ", ".join(str(k) for k in sorted(FITTYP_VERSION))
             raise TirError(
                 f"FITTYP = {fittyp_entry.raw} is not supported (allowed: {allowed})",
@@ -687,6 +752,7 @@ def parse_tir(text: str, path: str | os.PathLike[str] | None = None) -> TirFile:
             filled.append(
                 FilledDefault(key, value, td.STANDARD_SECTION_OF[key], td.DEFAULT_SOURCES[key])
             )
+    _check_model_values(params, owners, spath)
 
     return TirFile(
         path=spath,

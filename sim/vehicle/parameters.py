@@ -23,53 +23,80 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 #: Standard gravity [m/s^2].
 G = 9.80665
 
-Positive = Annotated[float, Field(gt=0)]
-NonNegative = Annotated[float, Field(ge=0)]
 Fraction = Annotated[float, Field(gt=0, lt=1)]
+
+
+def _between(lo: float, hi: float, *, lo_open: bool = True):
+    """A float in ``(lo, hi]`` (``[lo, hi]`` if not ``lo_open``): a generous physical range
+    of the road vehicles the double-track model is meant for, from a small city car to a
+    light truck (not fitted to any car: it keeps absurd values such as 1e308 kg out)."""
+    return Annotated[float, Field(gt=lo, le=hi) if lo_open else Field(ge=lo, le=hi)]
 
 
 class VehicleParameters(BaseModel):
     """Parameters of one vehicle (SI unless the field name says otherwise)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
-    name: str = Field("default mid-size passenger car", description="Label")
-    mass: Positive = Field(1500.0, description="Total mass m [kg]")
-    yaw_inertia: Positive = Field(2900.0, description="Yaw moment of inertia I_z [kg m^2]")
-    roll_inertia: Positive = Field(550.0, description="Sprung-mass roll inertia I_xx [kg m^2]")
-    lf: Positive = Field(1.15, description="CoG to front axle l_f [m]")
-    lr: Positive = Field(1.55, description="CoG to rear axle l_r [m]")
-    wheelbase: Positive | None = Field(
+    name: str = Field("default mid-size passenger car", max_length=200, description="Label")
+    mass: _between(100.0, 10_000.0) = Field(1500.0, description="Total mass m [kg]")
+    yaw_inertia: _between(10.0, 50_000.0) = Field(
+        2900.0, description="Yaw moment of inertia I_z [kg m^2]"
+    )
+    roll_inertia: _between(1.0, 20_000.0) = Field(
+        550.0, description="Sprung-mass roll inertia I_xx [kg m^2]"
+    )
+    lf: _between(0.1, 5.0) = Field(1.15, description="CoG to front axle l_f [m]")
+    lr: _between(0.1, 5.0) = Field(1.55, description="CoG to rear axle l_r [m]")
+    wheelbase: _between(0.2, 10.0) | None = Field(
         None, description="Wheelbase L [m]; if given it must equal l_f + l_r within 1 mm"
     )
-    cog_height: Positive = Field(0.55, description="CoG height above ground h [m]")
-    track_front: Positive = Field(1.55, description="Front track t_f [m]")
-    track_rear: Positive = Field(1.55, description="Rear track t_r [m]")
-    steering_ratio: Positive = Field(15.5, description="Steering-wheel to road-wheel ratio i_s [-]")
-    roll_stiffness_total_nm_per_deg: Positive = Field(
+    cog_height: _between(0.05, 3.0) = Field(0.55, description="CoG height above ground h [m]")
+    track_front: _between(0.3, 3.0) = Field(1.55, description="Front track t_f [m]")
+    track_rear: _between(0.3, 3.0) = Field(1.55, description="Rear track t_r [m]")
+    steering_ratio: _between(1.0, 50.0) = Field(
+        15.5, description="Steering-wheel to road-wheel ratio i_s [-]"
+    )
+    roll_stiffness_total_nm_per_deg: _between(10.0, 200_000.0) = Field(
         2000.0, description="Total roll stiffness K_phi [N m/deg]"
     )
     roll_stiffness_front_share: Fraction = Field(
         0.57, description="Front share of the roll stiffness K_phi,f/K_phi [-]"
     )
-    roll_damping_total: NonNegative = Field(
+    roll_damping_total: _between(0.0, 1e6, lo_open=False) = Field(
         4000.0, description="Total roll damping D_phi [N m s/rad]"
     )
-    roll_centre_front: NonNegative = Field(0.08, description="Front roll-centre height [m]")
-    roll_centre_rear: NonNegative = Field(0.12, description="Rear roll-centre height [m]")
-    static_camber_front_deg: float = Field(-1.0, description="Static camber front [deg]")
-    static_camber_rear_deg: float = Field(-1.5, description="Static camber rear [deg]")
-    static_toe_front_deg: float = Field(0.0, description="Static toe-in front [deg] (+ = toe-in)")
-    static_toe_rear_deg: float = Field(0.15, description="Static toe-in rear [deg] (+ = toe-in)")
-    camber_per_roll_front: float = Field(
+    roll_centre_front: _between(0.0, 3.0, lo_open=False) = Field(
+        0.08, description="Front roll-centre height [m]"
+    )
+    roll_centre_rear: _between(0.0, 3.0, lo_open=False) = Field(
+        0.12, description="Rear roll-centre height [m]"
+    )
+    static_camber_front_deg: _between(-10.0, 10.0, lo_open=False) = Field(
+        -1.0, description="Static camber front [deg]"
+    )
+    static_camber_rear_deg: _between(-10.0, 10.0, lo_open=False) = Field(
+        -1.5, description="Static camber rear [deg]"
+    )
+    static_toe_front_deg: _between(-5.0, 5.0, lo_open=False) = Field(
+        0.0, description="Static toe-in front [deg] (+ = toe-in)"
+    )
+    static_toe_rear_deg: _between(-5.0, 5.0, lo_open=False) = Field(
+        0.15, description="Static toe-in rear [deg] (+ = toe-in)"
+    )
+    camber_per_roll_front: _between(-3.0, 3.0, lo_open=False) = Field(
         0.8, description="Camber change per body roll, front (dγ/dφ) [-]"
     )
-    camber_per_roll_rear: float = Field(
+    camber_per_roll_rear: _between(-3.0, 3.0, lo_open=False) = Field(
         0.6, description="Camber change per body roll, rear (dγ/dφ) [-]"
     )
-    wheel_inertia: Positive = Field(1.2, description="Spin inertia of one wheel I_w [kg m^2]")
-    drag_area: NonNegative = Field(0.68, description="Drag coefficient x frontal area c_w A [m^2]")
-    air_density: Positive = Field(1.2, description="Air density rho [kg/m^3]")
+    wheel_inertia: _between(0.05, 50.0) = Field(
+        1.2, description="Spin inertia of one wheel I_w [kg m^2]"
+    )
+    drag_area: _between(0.0, 20.0, lo_open=False) = Field(
+        0.68, description="Drag coefficient x frontal area c_w A [m^2]"
+    )
+    air_density: _between(0.5, 2.0) = Field(1.2, description="Air density rho [kg/m^3]")
     drive_share_front: Annotated[float, Field(ge=0, le=1)] = Field(
         0.0, description="Front share of the drive torque (0 = RWD, 1 = FWD) [-]"
     )

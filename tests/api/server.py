@@ -64,11 +64,16 @@ class ServeProcess:
         ``--workers`` of the local process pool.
     coordinator:
         False: ``--no-coordinator`` (API only; queued jobs stay QUEUED).
+    db_path:
+        The SQLite file elsewhere than ``directory`` (e.g. on a small file system).
     """
 
-    def __init__(self, directory: Path, *, workers: int = 2, coordinator: bool = True) -> None:
+    def __init__(
+        self, directory: Path, *, workers: int = 2, coordinator: bool = True,
+        db_path: Path | None = None,
+    ) -> None:  # fmt: skip
         directory.mkdir(parents=True, exist_ok=True)
-        self.db_path = directory / "tireopt.db"
+        self.db_path = db_path or directory / "tireopt.db"
         self.log_path = directory / "serve.log"
         self.workers = workers
         self.coordinator = coordinator

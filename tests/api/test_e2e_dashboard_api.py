@@ -137,7 +137,10 @@ def finished_job(alice, base_tire) -> dict:
     assert r.status_code in (201, 202), r.text
     job = wait_for_job(alice, r.json()["id"], timeout_s=240.0)
     assert job["status"] == "COMPLETED", job
-    return job
+    assert job["spec"] is None  # a poll leaves the spec out ...
+    full = alice.get(f"/v1/jobs/{job['id']}", params={"include": "spec"}).json()
+    assert full["spec"]["base_tire"]["tire_id"] == base_tire["id"]  # ... unless asked
+    return full
 
 
 def test_best_is_the_lowest_error_individual_and_its_table_sums_to_it(alice, bob, finished_job):

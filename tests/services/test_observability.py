@@ -138,6 +138,9 @@ def database(tmp_path):
 
 
 def app_client(url: str, **settings) -> TestClient:
+    """A client of the app; TestClient's peer is ``testclient``, not a loopback address, so
+    the metrics are public unless the test says otherwise."""
+    settings.setdefault("metrics_public", True)
     app = create_app(Settings(database_url=url, **settings), run_coordinator=False)
     return TestClient(app)
 
@@ -239,12 +242,29 @@ def test_empty_window_summary_is_nan(tmp_path):
     assert all(value(samples, "tireopt_jobs", state=s.value) == 0 for s in JobStatus)
 
 
-def test_metrics_need_no_key_and_stay_out_of_the_schema(tmp_path):
-    """No Authorization header needed; /metrics is not in the OpenAPI document."""
+def test_metrics_are_public_only_when_configured_and_stay_out_of_the_schema(tmp_path):
+    """With ``metrics_public`` no key is needed; /metrics is not in the OpenAPI document."""
     url = f"sqlite:///{tmp_path / 'schema.db'}"
     with app_client(url) as client:
         assert client.get("/metrics").status_code == 200
         assert "/metrics" not in client.app.openapi()["paths"]
+
+
+def test_metrics_need_the_token_or_a_loopback_client(tmp_path):
+    """Without ``metrics_public``: a client that is not on the loopback interface gets 403
+    (TestClient's peer is ``testclient``); with ``metrics_token`` set, only that bearer token
+    is answered (401 otherwise), from anywhere. A user's API key is not a metrics token."""
+    url = f"sqlite:///{tmp_path / 'auth.db'}"
+    with app_client(url, metrics_public=False) as client:
+        r = client.get("/metrics")
+        assert r.status_code == 403 and "TIREOPT_METRICS_TOKEN" in r.json()["detail"]
+    token = "s3cret-metrics-token-0123"
+    with app_client(url, metrics_public=False, metrics_token=token) as client:
+        assert client.get("/metrics").status_code == 401
+        bad = client.get("/metrics", headers={"Authorization": "Bearer nope"})
+        assert bad.status_code == 401 and bad.headers["WWW-Authenticate"] == "Bearer"
+        ok = client.get("/metrics", headers={"Authorization": f"Bearer {token}"})
+        assert ok.status_code == 200 and "tireopt_jobs" in ok.text
 
 
 def test_openmetrics_when_asked(tmp_path):
@@ -280,8 +300,8 @@ def test_registry_per_app(tmp_path):
 
 def test_without_lifespan_reports_the_database_error(tmp_path):
     """An app whose lifespan never ran (no database handle) answers 200 with the error."""
-    app = create_app(Settings(database_url=f"sqlite:///{tmp_path / 'x.db'}"),
-                     run_coordinator=False)  # fmt: skip
+    app = create_app(Settings(database_url=f"sqlite:///{tmp_path / 'x.db'}",
+                              metrics_public=True), run_coordinator=False)  # fmt: skip
     client = TestClient(app)  # no ``with``: the lifespan does not run
     samples = scrape(client)
     assert value(samples, "tireopt_scrape_error", source="database") == 1

@@ -110,7 +110,7 @@ def test_submit_a_job_through_the_form_and_watch_it_converge(page, server, keys,
     page.wait_for_url("**/ui#/jobs/*")
     job_id = page.url.rsplit("/", 1)[1]
     STATE["job"] = job_id
-    spec = alice_http.get(f"/v1/jobs/{job_id}").json()["spec"]
+    spec = alice_http.get(f"/v1/jobs/{job_id}?include=spec").json()["spec"]
     uploaded = spec["base_tire"]["tire_id"]
     assert uploaded not in (mf61, mf52)
     tire = alice_http.get(f"/v1/tires/{uploaded}").json()

@@ -20,7 +20,7 @@ from .job_curves_out import JobCurvesOut
 from .job_curves_out_ramp_steer import JobCurvesOutRampSteer
 from .job_curves_out_tires import JobCurvesOutTires
 from .job_out import JobOut
-from .job_out_spec import JobOutSpec
+from .job_out_spec_type_0 import JobOutSpecType0
 from .job_spec import JobSpec
 from .job_spec_kind import JobSpecKind
 from .job_spec_vehicle_type_0 import JobSpecVehicleType0
@@ -29,6 +29,7 @@ from .job_summary import JobSummary
 from .maneuver_entry import ManeuverEntry
 from .maneuver_entry_settings import ManeuverEntrySettings
 from .maneuver_ref import ManeuverRef
+from .maneuver_ref_name import ManeuverRefName
 from .maneuver_ref_settings import ManeuverRefSettings
 from .omc_entry import OMCEntry
 from .omc_row import OMCRow
@@ -61,7 +62,6 @@ from .targets_from_tire_weights_type_0 import TargetsFromTireWeightsType0
 from .tire_curves_out import TireCurvesOut
 from .tire_out import TireOut
 from .tire_out_parameters import TireOutParameters
-from .tire_ref import TireRef
 from .tire_summary import TireSummary
 from .tire_upload import TireUpload
 from .validation_error import ValidationError
@@ -88,7 +88,7 @@ __all__ = (
     "JobCurvesOutRampSteer",
     "JobCurvesOutTires",
     "JobOut",
-    "JobOutSpec",
+    "JobOutSpecType0",
     "JobSpec",
     "JobSpecKind",
     "JobSpecVehicleType0",
@@ -97,6 +97,7 @@ __all__ = (
     "ManeuverEntry",
     "ManeuverEntrySettings",
     "ManeuverRef",
+    "ManeuverRefName",
     "ManeuverRefSettings",
     "OMCEntry",
     "OMCRow",
@@ -127,7 +128,6 @@ __all__ = (
     "TireCurvesOut",
     "TireOut",
     "TireOutParameters",
-    "TireRef",
     "TireSummary",
     "TireUpload",
     "ValidationError",

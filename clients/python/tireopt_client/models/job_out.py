@@ -8,9 +8,10 @@ from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
 from ..models.job_status import JobStatus
+from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
-    from ..models.job_out_spec import JobOutSpec
+    from ..models.job_out_spec_type_0 import JobOutSpecType0
 
 
 T = TypeVar("T", bound="JobOut")
@@ -32,10 +33,11 @@ class JobOut:
         name (None | str):
         omc (list[str]): OMC names of the objective, in order
         seed (int):
-        spec (JobOutSpec):
         started_at (datetime.datetime | None):
         status (JobStatus): QUEUED → RUNNING → COMPLETED | FAILED; QUEUED/RUNNING → CANCELLING → CANCELLED.
         version (int):
+        spec (JobOutSpecType0 | None | Unset): The submitted spec as validated: only with ?include=spec (it holds the
+            tires' .tir texts), and in the response of POST /v1/jobs
     """
 
     best_error: float | None
@@ -50,13 +52,15 @@ class JobOut:
     name: None | str
     omc: list[str]
     seed: int
-    spec: JobOutSpec
     started_at: datetime.datetime | None
     status: JobStatus
     version: int
+    spec: JobOutSpecType0 | None | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
+        from ..models.job_out_spec_type_0 import JobOutSpecType0  # noqa: PLC0415
+
         best_error: float | None
         best_error = self.best_error
 
@@ -88,8 +92,6 @@ class JobOut:
 
         seed = self.seed
 
-        spec = self.spec.to_dict()
-
         started_at: None | str
         if isinstance(self.started_at, datetime.datetime):
             started_at = self.started_at.isoformat()
@@ -99,6 +101,14 @@ class JobOut:
         status = self.status.value
 
         version = self.version
+
+        spec: dict[str, Any] | None | Unset
+        if isinstance(self.spec, Unset):
+            spec = UNSET
+        elif isinstance(self.spec, JobOutSpecType0):
+            spec = self.spec.to_dict()
+        else:
+            spec = self.spec
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
@@ -116,18 +126,19 @@ class JobOut:
                 "name": name,
                 "omc": omc,
                 "seed": seed,
-                "spec": spec,
                 "started_at": started_at,
                 "status": status,
                 "version": version,
             }
         )
+        if spec is not UNSET:
+            field_dict["spec"] = spec
 
         return field_dict
 
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
-        from ..models.job_out_spec import JobOutSpec  # noqa: PLC0415
+        from ..models.job_out_spec_type_0 import JobOutSpecType0  # noqa: PLC0415
 
         d = dict(src_dict)
 
@@ -183,8 +194,6 @@ class JobOut:
 
         seed = d.pop("seed")
 
-        spec = JobOutSpec.from_dict(d.pop("spec"))
-
         def _parse_started_at(data: object) -> datetime.datetime | None:
             if data is None:
                 return data
@@ -204,6 +213,23 @@ class JobOut:
 
         version = d.pop("version")
 
+        def _parse_spec(data: object) -> JobOutSpecType0 | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                spec_type_0 = JobOutSpecType0.from_dict(data)
+
+                return spec_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(JobOutSpecType0 | None | Unset, data)
+
+        spec = _parse_spec(d.pop("spec", UNSET))
+
         job_out = cls(
             best_error=best_error,
             created_at=created_at,
@@ -217,10 +243,10 @@ class JobOut:
             name=name,
             omc=omc,
             seed=seed,
-            spec=spec,
             started_at=started_at,
             status=status,
             version=version,
+            spec=spec,
         )
 
         job_out.additional_properties = d

@@ -16,7 +16,6 @@ if TYPE_CHECKING:
     from ..models.study_spec import StudySpec
     from ..models.target import Target
     from ..models.targets_from_tire import TargetsFromTire
-    from ..models.tire_ref import TireRef
 
 
 T = TypeVar("T", bound="JobSpec")
@@ -32,7 +31,8 @@ class JobSpec:
     in the result's ``analysis``.
 
         Attributes:
-            base_tire (TireRef): A tire: an uploaded one (``tire_id``) or the text of a ``.tir`` file (``tir``).
+            base_tire (Any): A tire: an uploaded one (``tire_id``) or the text of a ``.tir`` file (``tir``):
+                exactly one of the two keys (an explicit null counts as given).
             design_variables (list[DesignVariable]):
             kind (JobSpecKind | Unset):  Default: JobSpecKind.OPTIMIZE.
             maneuvers (list[ManeuverRef] | Unset):
@@ -49,7 +49,7 @@ class JobSpec:
             vehicle (JobSpecVehicleType0 | Literal['default'] | Unset):  Default: 'default'.
     """
 
-    base_tire: TireRef
+    base_tire: Any
     design_variables: list[DesignVariable]
     kind: JobSpecKind | Unset = JobSpecKind.OPTIMIZE
     maneuvers: list[ManeuverRef] | Unset = UNSET
@@ -66,7 +66,8 @@ class JobSpec:
         from ..models.study_spec import StudySpec  # noqa: PLC0415
         from ..models.targets_from_tire import TargetsFromTire  # noqa: PLC0415
 
-        base_tire = self.base_tire.to_dict()
+        base_tire: Any
+        base_tire = self.base_tire
 
         design_variables = []
         for design_variables_item_data in self.design_variables:
@@ -170,10 +171,13 @@ class JobSpec:
         from ..models.study_spec import StudySpec  # noqa: PLC0415
         from ..models.target import Target  # noqa: PLC0415
         from ..models.targets_from_tire import TargetsFromTire  # noqa: PLC0415
-        from ..models.tire_ref import TireRef  # noqa: PLC0415
 
         d = dict(src_dict)
-        base_tire = TireRef.from_dict(d.pop("base_tire"))
+
+        def _parse_base_tire(data: object) -> Any:
+            return cast(Any, data)
+
+        base_tire = _parse_base_tire(d.pop("base_tire"))
 
         design_variables = []
         _design_variables = d.pop("design_variables")

@@ -5,6 +5,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 
 from attrs import define as _attrs_define
 
+from ..models.maneuver_ref_name import ManeuverRefName
 from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
@@ -18,16 +19,19 @@ T = TypeVar("T", bound="ManeuverRef")
 class ManeuverRef:
     """A catalogue maneuver with optional settings (field names as in ``docs/maneuvers.md``).
 
-    Attributes:
-        name (str):
-        settings (ManeuverRefSettings | Unset):
+    ``settings`` is stored as validated: the given fields only, with their validated values
+    (a number sent as a string is stored as the number).
+
+        Attributes:
+            name (ManeuverRefName): A catalogue maneuver (an unknown name is a 422 listing the known ones)
+            settings (ManeuverRefSettings | Unset):
     """
 
-    name: str
+    name: ManeuverRefName
     settings: ManeuverRefSettings | Unset = UNSET
 
     def to_dict(self) -> dict[str, Any]:
-        name = self.name
+        name = self.name.value
 
         settings: dict[str, Any] | Unset = UNSET
         if not isinstance(self.settings, Unset):
@@ -50,7 +54,7 @@ class ManeuverRef:
         from ..models.maneuver_ref_settings import ManeuverRefSettings  # noqa: PLC0415
 
         d = dict(src_dict)
-        name = d.pop("name")
+        name = ManeuverRefName(d.pop("name"))
 
         _settings = d.pop("settings", UNSET)
         settings: ManeuverRefSettings | Unset

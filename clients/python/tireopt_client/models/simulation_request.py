@@ -10,7 +10,6 @@ from ..types import UNSET, Unset
 if TYPE_CHECKING:
     from ..models.maneuver_ref import ManeuverRef
     from ..models.simulation_request_vehicle_type_0 import SimulationRequestVehicleType0
-    from ..models.tire_ref import TireRef
 
 
 T = TypeVar("T", bound="SimulationRequest")
@@ -21,13 +20,13 @@ class SimulationRequest:
     """
     Attributes:
         maneuvers (list[ManeuverRef]):
-        tires (list[TireRef]):
+        tires (list[Any]):
         omc (list[str] | None | Unset):
         vehicle (SimulationRequestVehicleType0 | str | Unset):  Default: 'default'.
     """
 
     maneuvers: list[ManeuverRef]
-    tires: list[TireRef]
+    tires: list[Any]
     omc: list[str] | None | Unset = UNSET
     vehicle: SimulationRequestVehicleType0 | str | Unset = "default"
 
@@ -41,7 +40,8 @@ class SimulationRequest:
 
         tires = []
         for tires_item_data in self.tires:
-            tires_item = tires_item_data.to_dict()
+            tires_item: Any
+            tires_item = tires_item_data
             tires.append(tires_item)
 
         omc: list[str] | None | Unset
@@ -80,7 +80,6 @@ class SimulationRequest:
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         from ..models.maneuver_ref import ManeuverRef  # noqa: PLC0415
         from ..models.simulation_request_vehicle_type_0 import SimulationRequestVehicleType0  # noqa: PLC0415
-        from ..models.tire_ref import TireRef  # noqa: PLC0415
 
         d = dict(src_dict)
         maneuvers = []
@@ -93,7 +92,11 @@ class SimulationRequest:
         tires = []
         _tires = d.pop("tires")
         for tires_item_data in _tires:
-            tires_item = TireRef.from_dict(tires_item_data)
+
+            def _parse_tires_item(data: object) -> Any:
+                return cast(Any, data)
+
+            tires_item = _parse_tires_item(tires_item_data)
 
             tires.append(tires_item)
 

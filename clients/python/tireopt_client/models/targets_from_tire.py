@@ -9,7 +9,6 @@ from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
     from ..models.targets_from_tire_weights_type_0 import TargetsFromTireWeightsType0
-    from ..models.tire_ref import TireRef
 
 
 T = TypeVar("T", bound="TargetsFromTire")
@@ -20,19 +19,21 @@ class TargetsFromTire:
     """Targets = the simulated OMC of ``tire`` (the validation workflow).
 
     Attributes:
-        tire (TireRef): A tire: an uploaded one (``tire_id``) or the text of a ``.tir`` file (``tir``).
+        tire (Any): A tire: an uploaded one (``tire_id``) or the text of a ``.tir`` file (``tir``):
+            exactly one of the two keys (an explicit null counts as given).
         omc (list[str] | None | Unset):
         weights (None | TargetsFromTireWeightsType0 | Unset):
     """
 
-    tire: TireRef
+    tire: Any
     omc: list[str] | None | Unset = UNSET
     weights: None | TargetsFromTireWeightsType0 | Unset = UNSET
 
     def to_dict(self) -> dict[str, Any]:
         from ..models.targets_from_tire_weights_type_0 import TargetsFromTireWeightsType0  # noqa: PLC0415
 
-        tire = self.tire.to_dict()
+        tire: Any
+        tire = self.tire
 
         omc: list[str] | None | Unset
         if isinstance(self.omc, Unset):
@@ -68,10 +69,13 @@ class TargetsFromTire:
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         from ..models.targets_from_tire_weights_type_0 import TargetsFromTireWeightsType0  # noqa: PLC0415
-        from ..models.tire_ref import TireRef  # noqa: PLC0415
 
         d = dict(src_dict)
-        tire = TireRef.from_dict(d.pop("tire"))
+
+        def _parse_tire(data: object) -> Any:
+            return cast(Any, data)
+
+        tire = _parse_tire(d.pop("tire"))
 
         def _parse_omc(data: object) -> list[str] | None | Unset:
             if data is None:

@@ -1,5 +1,5 @@
 from http import HTTPStatus
-from typing import Any, cast
+from typing import Any, Literal, cast
 from urllib.parse import quote
 
 import httpx
@@ -15,17 +15,29 @@ from ...types import UNSET, Response, Unset
 def _get_kwargs(
     job_id: str,
     *,
+    include: list[Literal["spec"]] | Unset = UNSET,
     if_none_match: None | str | Unset = UNSET,
 ) -> dict[str, Any]:
     headers: dict[str, Any] = {}
     if not isinstance(if_none_match, Unset):
         headers["if-none-match"] = if_none_match
 
+    params: dict[str, Any] = {}
+
+    json_include: list[Literal["spec"]] | Unset = UNSET
+    if not isinstance(include, Unset):
+        json_include = include
+
+    params["include"] = json_include
+
+    params = {k: v for k, v in params.items() if v is not UNSET and v is not None}
+
     _kwargs: dict[str, Any] = {
         "method": "get",
         "url": "/v1/jobs/{job_id}".format(
             job_id=quote(str(job_id), safe=""),
         ),
+        "params": params,
     }
 
     _kwargs["headers"] = headers
@@ -80,14 +92,18 @@ def sync_detailed(
     job_id: str,
     *,
     client: AuthenticatedClient,
+    include: list[Literal["spec"]] | Unset = UNSET,
     if_none_match: None | str | Unset = UNSET,
 ) -> Response[Any | ErrorMessage | HTTPValidationError | JobOut]:
     """Get job
 
-     One job; ``ETag: W/"<id>-<version>"`` and ``If-None-Match`` → 304.
+     One job (without its spec unless ``?include=spec``); ``ETag: W/"<id>-<version>"`` and
+    ``If-None-Match`` → 304.
 
     Args:
         job_id (str):
+        include (list[Literal['spec']] | Unset): Parts to include: 'spec' (the submitted spec,
+            with the tires' .tir texts; left out by default)
         if_none_match (None | str | Unset):
 
     Raises:
@@ -100,6 +116,7 @@ def sync_detailed(
 
     kwargs = _get_kwargs(
         job_id=job_id,
+        include=include,
         if_none_match=if_none_match,
     )
 
@@ -114,14 +131,18 @@ def sync(
     job_id: str,
     *,
     client: AuthenticatedClient,
+    include: list[Literal["spec"]] | Unset = UNSET,
     if_none_match: None | str | Unset = UNSET,
 ) -> Any | ErrorMessage | HTTPValidationError | JobOut | None:
     """Get job
 
-     One job; ``ETag: W/"<id>-<version>"`` and ``If-None-Match`` → 304.
+     One job (without its spec unless ``?include=spec``); ``ETag: W/"<id>-<version>"`` and
+    ``If-None-Match`` → 304.
 
     Args:
         job_id (str):
+        include (list[Literal['spec']] | Unset): Parts to include: 'spec' (the submitted spec,
+            with the tires' .tir texts; left out by default)
         if_none_match (None | str | Unset):
 
     Raises:
@@ -135,6 +156,7 @@ def sync(
     return sync_detailed(
         job_id=job_id,
         client=client,
+        include=include,
         if_none_match=if_none_match,
     ).parsed
 
@@ -143,14 +165,18 @@ async def asyncio_detailed(
     job_id: str,
     *,
     client: AuthenticatedClient,
+    include: list[Literal["spec"]] | Unset = UNSET,
     if_none_match: None | str | Unset = UNSET,
 ) -> Response[Any | ErrorMessage | HTTPValidationError | JobOut]:
     """Get job
 
-     One job; ``ETag: W/"<id>-<version>"`` and ``If-None-Match`` → 304.
+     One job (without its spec unless ``?include=spec``); ``ETag: W/"<id>-<version>"`` and
+    ``If-None-Match`` → 304.
 
     Args:
         job_id (str):
+        include (list[Literal['spec']] | Unset): Parts to include: 'spec' (the submitted spec,
+            with the tires' .tir texts; left out by default)
         if_none_match (None | str | Unset):
 
     Raises:
@@ -163,6 +189,7 @@ async def asyncio_detailed(
 
     kwargs = _get_kwargs(
         job_id=job_id,
+        include=include,
         if_none_match=if_none_match,
     )
 
@@ -175,14 +202,18 @@ async def asyncio(
     job_id: str,
     *,
     client: AuthenticatedClient,
+    include: list[Literal["spec"]] | Unset = UNSET,
     if_none_match: None | str | Unset = UNSET,
 ) -> Any | ErrorMessage | HTTPValidationError | JobOut | None:
     """Get job
 
-     One job; ``ETag: W/"<id>-<version>"`` and ``If-None-Match`` → 304.
+     One job (without its spec unless ``?include=spec``); ``ETag: W/"<id>-<version>"`` and
+    ``If-None-Match`` → 304.
 
     Args:
         job_id (str):
+        include (list[Literal['spec']] | Unset): Parts to include: 'spec' (the submitted spec,
+            with the tires' .tir texts; left out by default)
         if_none_match (None | str | Unset):
 
     Raises:
@@ -197,6 +228,7 @@ async def asyncio(
         await asyncio_detailed(
             job_id=job_id,
             client=client,
+            include=include,
             if_none_match=if_none_match,
         )
     ).parsed

@@ -54,6 +54,11 @@ def _parse_response(
 
         return response_422
 
+    if response.status_code == 429:
+        response_429 = ErrorMessage.from_dict(response.json())
+
+        return response_429
+
     if client.raise_on_unexpected_status:
         raise errors.UnexpectedStatus(response.status_code, response.content)
     else:
@@ -78,7 +83,8 @@ def sync_detailed(
 ) -> Response[ErrorMessage | HTTPValidationError | TireOut]:
     """Upload tire
 
-     Store a ``.tir`` file (parsed: a bad file is 422 naming the line).
+     Store a ``.tir`` file (parsed: a bad file is 422 naming the line; at most
+    ``TIREOPT_MAX_TIRES_PER_USER`` tires per user, 429 beyond).
 
     Args:
         body (TireUpload):
@@ -109,7 +115,8 @@ def sync(
 ) -> ErrorMessage | HTTPValidationError | TireOut | None:
     """Upload tire
 
-     Store a ``.tir`` file (parsed: a bad file is 422 naming the line).
+     Store a ``.tir`` file (parsed: a bad file is 422 naming the line; at most
+    ``TIREOPT_MAX_TIRES_PER_USER`` tires per user, 429 beyond).
 
     Args:
         body (TireUpload):
@@ -135,7 +142,8 @@ async def asyncio_detailed(
 ) -> Response[ErrorMessage | HTTPValidationError | TireOut]:
     """Upload tire
 
-     Store a ``.tir`` file (parsed: a bad file is 422 naming the line).
+     Store a ``.tir`` file (parsed: a bad file is 422 naming the line; at most
+    ``TIREOPT_MAX_TIRES_PER_USER`` tires per user, 429 beyond).
 
     Args:
         body (TireUpload):
@@ -164,7 +172,8 @@ async def asyncio(
 ) -> ErrorMessage | HTTPValidationError | TireOut | None:
     """Upload tire
 
-     Store a ``.tir`` file (parsed: a bad file is 422 naming the line).
+     Store a ``.tir`` file (parsed: a bad file is 422 naming the line; at most
+    ``TIREOPT_MAX_TIRES_PER_USER`` tires per user, 429 beyond).
 
     Args:
         body (TireUpload):

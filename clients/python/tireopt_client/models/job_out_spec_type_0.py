@@ -6,11 +6,11 @@ from typing import Any, TypeVar
 from attrs import define as _attrs_define
 from attrs import field as _attrs_field
 
-T = TypeVar("T", bound="JobOutSpec")
+T = TypeVar("T", bound="JobOutSpecType0")
 
 
 @_attrs_define
-class JobOutSpec:
+class JobOutSpecType0:
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -23,10 +23,10 @@ class JobOutSpec:
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         d = dict(src_dict)
-        job_out_spec = cls()
+        job_out_spec_type_0 = cls()
 
-        job_out_spec.additional_properties = d
-        return job_out_spec
+        job_out_spec_type_0.additional_properties = d
+        return job_out_spec_type_0
 
     @property
     def additional_keys(self) -> list[str]:
