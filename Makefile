@@ -42,11 +42,13 @@ demo: $(STAMP)
 ## The two workers are the parallelism: each computes on one numba thread (two OpenMP threads
 ## per worker would spin-wait for a core the other worker holds). Tests of the deployment's
 ## thread handling start their processes without the variable (test_cold_start, distributed).
+## The pools run at normal priority here: at the default niceness (19) one worker's pool would
+## wait for the other worker's in-process computing, and the tests' short leases would expire.
 test: $(STAMP)
 	bash scripts/ensure_services.sh
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
-	NUMBA_NUM_THREADS=1 $(BIN)/pytest -q -n 2 --dist loadfile --durations=25
+	NUMBA_NUM_THREADS=1 TIREOPT_SIMULATION_NICENESS=0 $(BIN)/pytest -q -n 2 --dist loadfile --durations=25
 
 lint: $(STAMP)
 	$(BIN)/ruff check . && $(BIN)/ruff format --check .

@@ -22,6 +22,8 @@ x-tireopt: &tireopt
     TIREOPT_DATABASE_URL: "postgresql+psycopg://tireopt:${POSTGRES_PASSWORD:?set POSTGRES_PASSWORD in .env}@postgres:5432/tireopt"
     TIREOPT_EXECUTOR: celery
     TIREOPT_BROKER_URL: redis://redis:6379/0
+    # GET /metrics from another container (Prometheus) needs this bearer token (ADR 0017)
+    TIREOPT_METRICS_TOKEN: ${TIREOPT_METRICS_TOKEN:-}
   restart: unless-stopped
 
 x-after-migrate: &after-migrate

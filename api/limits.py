@@ -1,9 +1,36 @@
-"""Request body size limit (pure ASGI middleware): more than ``max_bytes`` → 413 JSON."""
+"""Pure ASGI middleware: the request body size limit (more than ``max_bytes`` → 413 JSON) and
+the ``Server-Timing`` header (the server's own time of each response)."""
 
 from __future__ import annotations
 
 import contextlib
 import json
+import time
+
+
+class ServerTiming:
+    """Adds ``Server-Timing: app;dur=<ms>`` to every HTTP response: the time from the request
+    reaching the application to its response starting (what a client's latency adds network
+    and its own queueing to; ``benchmarks/bench_api_load.py`` reports both)."""
+
+    def __init__(self, app) -> None:
+        self.app = app
+
+    async def __call__(self, scope, receive, send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        t0 = time.perf_counter()
+
+        async def timed_send(message) -> None:
+            if message["type"] == "http.response.start":
+                ms = (time.perf_counter() - t0) * 1000.0
+                headers = list(message.get("headers") or [])
+                headers.append((b"server-timing", f"app;dur={ms:.2f}".encode()))
+                message = {**message, "headers": headers}
+            await send(message)
+
+        await self.app(scope, receive, timed_send)
 
 
 class BodySizeLimit:

@@ -8,6 +8,7 @@ runs the jobs on the embedded default (SQLite + local process pool).
 
 from __future__ import annotations
 
+import gc
 import logging
 import re
 import threading
@@ -21,7 +22,7 @@ from fastapi.routing import APIRoute
 from sqlalchemy import exc as sa_exc
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
-from api.limits import BodySizeLimit
+from api.limits import BodySizeLimit, ServerTiming
 from api.routes import catalog, health, jobs, metrics, reports, simulations, tires, ui
 from services.config import Settings, get_settings
 from services.db.engine import Database
@@ -87,6 +88,11 @@ def create_app(settings: Settings | None = None, *, run_coordinator: bool | None
             thread = threading.Thread(target=coordinator.run_forever, name="coordinator",
                                       daemon=True)  # fmt: skip
             thread.start()
+        # Everything imported and built so far (numba, SciPy, the ORM, the app) lives as long
+        # as the process: keep it out of the garbage collector's full passes (fewer objects
+        # to traverse while every thread waits)
+        gc.collect()
+        gc.freeze()
         try:
             yield
         finally:
@@ -167,4 +173,5 @@ def create_app(settings: Settings | None = None, *, run_coordinator: bool | None
         return JSONResponse({"detail": detail}, status, headers={"Retry-After": "5"})
 
     app.add_middleware(BodySizeLimit, max_bytes=settings.max_body_bytes)
+    app.add_middleware(ServerTiming)  # outermost: times everything the app does
     return app

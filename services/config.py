@@ -61,13 +61,18 @@ class Settings(BaseSettings):
     #: Wall-clock limit of one ``POST /v1/simulations`` [s] (504 beyond; the worker process
     #: is stopped).
     simulation_timeout_s: float = Field(default=60.0, gt=0)
+    #: Niceness of the simulation processes (local pool, Celery children, simulation pool):
+    #: 19 leaves the CPU to the API and the coordinator first (ADR 0017).
+    simulation_niceness: int = Field(default=19, ge=0, le=19)
     #: Simulations one user may have running at once (429 beyond).
     max_concurrent_simulations_per_user: int = Field(default=2, ge=1)
     #: Processes that run ``POST /v1/simulations`` (off the event loop and the API process).
     simulation_workers: int = Field(default=1, ge=1, le=64)
     #: ``GET /metrics``: the bearer token a scraper must send; without one, only clients on
     #: the loopback interface are answered (``metrics_public`` answers everyone).
-    metrics_token: str | None = Field(default=None, min_length=16)
+    metrics_token: Annotated[
+        str | None, BeforeValidator(lambda v: v or None)  # empty (compose's default): none
+    ] = Field(default=None, min_length=16)
     metrics_public: bool = False
     run_coordinator: bool = True  #: ``serve`` runs the embedded coordinator
     #: Log lines: ``text`` (human) or ``json`` (one object per line, ``services.logging_config``).

@@ -19,6 +19,8 @@ from sqlalchemy.orm import Session, sessionmaker
 
 #: Milliseconds a SQLite writer waits for the lock.
 SQLITE_BUSY_TIMEOUT_MS = 30_000
+#: Connections a PostgreSQL engine keeps open (and as many more on demand).
+POOL_SIZE = 20
 #: Execution option of a read-only transaction (:meth:`Database.read`).
 READ_ONLY = "tireopt_read_only"
 
@@ -26,7 +28,12 @@ READ_ONLY = "tireopt_read_only"
 def make_engine(url: str) -> Engine:
     """An engine for ``url``; SQLite gets WAL, a busy timeout, foreign keys and BEGIN IMMEDIATE."""
     if url.startswith("sqlite"):
-        engine = create_engine(url, connect_args={"check_same_thread": False, "timeout": 30})
+        engine = create_engine(
+            url,
+            connect_args={"check_same_thread": False, "timeout": 30},
+            pool_size=POOL_SIZE,
+            max_overflow=POOL_SIZE,
+        )
 
         @event.listens_for(engine, "connect")
         def _pragmas(dbapi_conn, _record) -> None:
@@ -44,7 +51,10 @@ def make_engine(url: str) -> Engine:
             conn.exec_driver_sql("BEGIN" if read else "BEGIN IMMEDIATE")
 
         return engine
-    return create_engine(url, pool_pre_ping=True)
+    # a server's connections: the API's worker threads (40), its SSE readers and the
+    # coordinator share one pool; SQLAlchemy's default of 5 (+10 overflow) made 20 polling
+    # dashboards queue for a connection (issue 21, benchmarks/bench_api_load.py)
+    return create_engine(url, pool_pre_ping=True, pool_size=POOL_SIZE, max_overflow=POOL_SIZE)
 
 
 class Database:

@@ -118,6 +118,17 @@ def exit_with_parent(
 
 
 def init_simulation_process(parent_pid: int, threads: int = 1, death_signal: bool = True) -> None:
-    """Initializer of a simulation pool process: :func:`limit_threads`, :func:`exit_with_parent`."""
+    """Initializer of a simulation pool process: :func:`limit_threads`, :func:`exit_with_parent`,
+    and a lower CPU priority (``TIREOPT_SIMULATION_NICENESS``, default 19) where the OS has
+    one: batch computing yields the CPU to the API and the coordinator of the same machine,
+    whose requests are short and interactive (issue 21; at 10 a job poll's p99 was 98 ms on 2
+    cores, at 19 26 ms, ``benchmarks/bench_api_load.py``). On an otherwise idle machine it
+    costs the batch nothing."""
     limit_threads(threads)
     exit_with_parent(parent_pid, death_signal=death_signal)
+    if hasattr(os, "nice"):
+        from services.config import get_settings
+
+        niceness = get_settings().simulation_niceness
+        if niceness:
+            os.nice(niceness)

@@ -80,6 +80,8 @@ class ServeProcess:
         self.port: int | None = None
         self.proc: subprocess.Popen | None = None
         env = {k: v for k, v in os.environ.items() if not k.startswith("TIREOPT_")}
+        if "TIREOPT_SIMULATION_NICENESS" in os.environ:  # make test's priority (Makefile)
+            env["TIREOPT_SIMULATION_NICENESS"] = os.environ["TIREOPT_SIMULATION_NICENESS"]
         env["TIREOPT_DATABASE_URL"] = f"sqlite:///{self.db_path}"
         env["PYTHONUNBUFFERED"] = "1"
         self.env = env

@@ -71,6 +71,8 @@ def base_env(**overrides: str) -> dict[str, str]:
             "MKL_NUM_THREADS")  # fmt: skip
     env = {k: v for k, v in os.environ.items() if not k.startswith(drop)}
     env.update(FAST_SETTINGS)
+    if "TIREOPT_SIMULATION_NICENESS" in os.environ:  # make test's priority (Makefile)
+        env["TIREOPT_SIMULATION_NICENESS"] = os.environ["TIREOPT_SIMULATION_NICENESS"]
     env.update({"PYTHONUNBUFFERED": "1"})
     # the tests read these log lines: human format, INFO
     env.update({"TIREOPT_LOG_FORMAT": "text", "TIREOPT_LOG_LEVEL": "INFO"})
