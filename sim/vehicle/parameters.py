@@ -55,8 +55,9 @@ class VehicleParameters(BaseModel):
     track_front: _between(0.3, 3.0) = Field(1.55, description="Front track t_f [m]")
     track_rear: _between(0.3, 3.0) = Field(1.55, description="Rear track t_r [m]")
     steering_ratio: _between(0.5, 50.0) = Field(
-        15.5, description="Steering-wheel to road-wheel ratio i_s [-] (1: the road-wheel angle "
-        "is the input, as in CommonRoad's models)"
+        15.5,
+        description="Steering-wheel to road-wheel ratio i_s [-] (1: the road-wheel angle "
+        "is the input, as in CommonRoad's models)",
     )
     roll_stiffness_total_nm_per_deg: _between(10.0, 200_000.0) = Field(
         2000.0, description="Total roll stiffness K_phi [N m/deg]"
