@@ -124,3 +124,30 @@ def test_keys_and_db_upgrade(tmp_path):
     con.close()
     assert len(stored) == 1 and key not in stored[0][1] and stored[0][0] in key
     assert "user" in one_line_error(run("keys", "create", "--user", " ", "--database-url", url))
+
+
+def test_keys_list_and_revoke(tmp_path):
+    """``keys list`` shows every key's prefix, user and state (never a secret); ``keys revoke``
+    ends a key at once (the lookup refuses it) and names an unknown prefix in one line."""
+    from services.db.engine import Database
+    from services.security import user_for_key
+
+    url = f"sqlite:///{tmp_path / 'k.db'}"
+    bob = run("keys", "create", "--user", "bob", "--database-url", url).stdout.strip()
+    amy = run("keys", "create", "--user", "amy", "--database-url", url).stdout.strip()
+    listed = json.loads(run("keys", "list", "--json", "--database-url", url).stdout)
+    assert [(k["user"], k["revoked_at"]) for k in listed] == [("bob", None), ("amy", None)]
+    assert all(
+        k["prefix"] in key and k["prefix"] != key for k, key in zip(listed, (bob, amy), strict=True)
+    )
+    assert bob not in run("keys", "list", "--database-url", url).stdout  # no secret shown
+    res = run("keys", "revoke", listed[0]["prefix"], "--database-url", url)
+    assert res.returncode == 0, res.stderr
+    after = json.loads(run("keys", "list", "--user", "bob", "--json", "--database-url", url).stdout)
+    assert len(after) == 1 and after[0]["revoked_at"] is not None
+    db = Database(url)
+    with db.read() as s:
+        assert user_for_key(s, bob) is None and user_for_key(s, amy).name == "amy"
+    db.dispose()
+    line = one_line_error(run("keys", "revoke", listed[0]["prefix"], "--database-url", url))
+    assert "no active key" in line  # already revoked
