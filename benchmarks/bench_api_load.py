@@ -129,7 +129,8 @@ def run_load(server: ServeProcess, seconds: float, pollers: int, sse: int, inter
                         lat[kind].append(dt)
                         if "dur=" in timing:
                             lat[f"{kind}@server"].append(float(timing.split("dur=")[1]) / 1e3)
-                        slow.append((t0, dt, kind)) if dt > 0.06 else None
+                        if dt > 0.06:
+                            slow.append((t0, dt, kind))
 
     def follower(i: int) -> None:
         with httpx.Client(base_url=server.url, headers=headers, timeout=None) as c:

@@ -21,7 +21,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from datetime import timedelta
 
-import numpy as np
 from sqlalchemy import bindparam, or_, select, update
 
 from services.db.engine import Database
@@ -47,14 +46,6 @@ def individual_payload(r, **changes) -> dict:
     """The ``individual`` event's payload of row ``r`` (an :class:`Individual` or a selected
     row with those columns), the fields in ``changes`` taking their new values."""
     return {k: changes[k] if k in changes else getattr(r, k) for k in _PAYLOAD_FIELDS}
-
-
-def penalty_error(objective: dict | None) -> float | None:
-    """Err of an individual with every OMC missing (None while the ranges are unknown)."""
-    if objective is None or objective.get("ranges") is None:
-        return None
-    k = len(objective["names"])
-    return float(objective_of(objective).error(np.full((1, k), np.nan))[0])
 
 
 def store_batch_results(db: Database, res: BatchResult) -> int:
@@ -144,10 +135,10 @@ def claim_rows(
     """
     now = utcnow()
     with db.transaction() as s:
-        job = s.execute(
-            select(Job.status, Job.objective).where(Job.id == job_id).with_for_update()
-        ).one_or_none()  # fmt: skip
-        if job is None or job.status != JobStatus.RUNNING:
+        status = s.execute(
+            select(Job.status).where(Job.id == job_id).with_for_update()
+        ).scalar_one_or_none()  # fmt: skip
+        if status != JobStatus.RUNNING:
             return []
         rows = s.execute(
             select(Individual.id, Individual.generation, Individual.index, Individual.genome,
@@ -180,11 +171,12 @@ def claim_rows(
         return [ClaimedRow(r.id, r.index, list(r.genome), r.scope, r.attempt + 1) for r in take]
 
 
-def _abandon(s, rows: list, reason: str, now) -> None:
-    """Mark ``rows`` ABANDONED with ``reason`` and no error value (a failed job's rows)."""
+def _abandon(s, reason: str, now, *where) -> None:
+    """Mark the rows matching ``where`` ABANDONED with ``reason`` and no error value (a failed
+    job's rows)."""
     s.execute(
         update(Individual)
-        .where(Individual.id.in_([r.id for r in rows]))
+        .where(*where)
         .values(status=IndividualStatus.ABANDONED, reason=reason[:2000], lease_owner=None,
                 lease_expires_at=None, finished_at=now, error=None)
         .execution_options(synchronize_session=False)
@@ -196,14 +188,13 @@ def fail_job(s, job_id: str, message: str, now, events: list | None = None) -> N
 
     Its rows still open (PENDING, LEASED) are ABANDONED: nothing of a failed job stays leased.
     """
-    s.execute(
-        update(Individual)
-        .where(Individual.job_id == job_id,
-               Individual.status.in_([IndividualStatus.PENDING, IndividualStatus.LEASED]))
-        .values(status=IndividualStatus.ABANDONED, reason="the job failed", lease_owner=None,
-                lease_expires_at=None, finished_at=now, error=None)
-        .execution_options(synchronize_session=False)
-    )  # fmt: skip
+    _abandon(
+        s,
+        "the job failed",
+        now,
+        Individual.job_id == job_id,
+        Individual.status.in_([IndividualStatus.PENDING, IndividualStatus.LEASED]),
+    )
     s.execute(
         update(Job).where(Job.id == job_id)
         .values(status=JobStatus.FAILED, error_message=message, finished_at=now,
@@ -223,7 +214,12 @@ def fail_lost_rows(s, job_id: str, rows: list, now) -> str:
         f"first) got no result in {attempts} attempts: their leases expired (the worker "
         f"died, was killed or hung)"
     )
-    _abandon(s, rows, f"no result after {attempts} attempts (lease expired)", now)
+    _abandon(
+        s,
+        f"no result after {attempts} attempts (lease expired)",
+        now,
+        Individual.id.in_([r.id for r in rows]),
+    )
     fail_job(s, job_id, message, now)
     return message
 
@@ -277,7 +273,7 @@ def record_batch_failure(db: Database, res: BatchResult, max_attempts: int,
             f"generation {res.generation}: a batch of {len(rows)} individual(s) failed "
             f"{attempt} of {max_attempts} attempts{where}: {res.error}"
         )
-        _abandon(s, rows, res.error, now)
+        _abandon(s, res.error, now, Individual.id.in_([r.id for r in rows]))
         fail_job(s, res.job_id, message, now, [event])
         return "failed"
 

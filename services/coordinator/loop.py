@@ -423,7 +423,7 @@ class Coordinator:
 
     def _cancel(self, job_id: str) -> None:
         """CANCELLING → CANCELLED at once; results still in flight are dropped on arrival."""
-        self._live.pop(job_id, None)
+        self._forget(job_id)
         with self.db.transaction() as s:
             job = s.get(Job, job_id, with_for_update=True)
             if job.status != JobStatus.CANCELLING:
