@@ -7,7 +7,9 @@ be interrupted in a thread, so each simulation runs in one of ``workers`` spawne
 with the API): a request takes an idle process, sends its inputs over a pipe and waits for the
 answer at most ``timeout_s``; a process that overruns is killed and replaced, so only that
 request is lost (504). A process that dies (out of memory) answers nothing: its request gets
-503, the process is replaced.
+503, the process is replaced. A new process first simulates a neutral tire once
+(:func:`warm_up`: numba compiles or loads its kernels), and only then takes requests, so no
+request's wall-clock limit pays for the compilation.
 
 The inputs are plain data (``.tir`` parameter dicts, the vehicle's fields, the maneuvers and
 OMC names), validated by the route before they are sent; :func:`run_simulation` is what the
@@ -68,12 +70,33 @@ def run_simulation(inp: SimulationInput) -> dict:
     }
 
 
+#: Seconds a new simulation process may take to warm up (a cold numba cache compiles).
+READY_TIMEOUT_S = 600.0
+
+
+def warm_up() -> None:
+    """One small simulation of a neutral MF 6.1 tire (the MFeval defaults) through straight
+    running and a calibrated step steer: the kernels every simulation uses are compiled."""
+    from sim.tire.tir_defaults import MF_DEFAULTS
+
+    tire = {**MF_DEFAULTS, "FITTYP": 61.0, "FNOMIN": 4000.0, "UNLOADED_RADIUS": 0.3}
+    run_simulation(SimulationInput([tire], None, [("straight_running", {}), ("step_steer", {})],
+                                   ["sr_drift", "step_yaw_gain"]))  # fmt: skip
+
+
 def _serve(conn: Connection, parent_pid: int) -> None:
-    """A simulation process: answer ``SimulationInput`` s on ``conn`` until it closes."""
+    """A simulation process: warm up, say so, then answer ``SimulationInput`` s on ``conn``
+    until it closes."""
     from services.evaluation import describe_exception
     from services.executors.process_setup import init_simulation_process
 
     init_simulation_process(parent_pid)
+    try:
+        warm_up()
+        conn.send(("ready", None))
+    except Exception as exc:  # the first request reports it
+        conn.send(("error", f"warm-up: {describe_exception(exc)}"))
+        return
     while True:
         try:
             inp = conn.recv()
@@ -95,6 +118,19 @@ class _Worker:
                                 name="tireopt-simulation")  # fmt: skip
         self.proc.start()
         child.close()
+        self.ready = False
+
+    def wait_ready(self) -> None:
+        """Until the process has warmed up (:data:`READY_TIMEOUT_S` at most)."""
+        if self.ready:
+            return
+        if not self.conn.poll(READY_TIMEOUT_S):
+            raise SimulationBusyError(f"a simulation process did not start within "
+                                      f"{READY_TIMEOUT_S:g} s")  # fmt: skip
+        kind, payload = self.conn.recv()
+        if kind != "ready":
+            raise SimulationFailedError(f"the simulation process could not start: {payload}")
+        self.ready = True
 
     def kill(self) -> None:
         with contextlib.suppress(Exception):
@@ -147,6 +183,14 @@ class SimulationPool:
         it died or raised, :class:`SimulationBusyError` if no process became free."""
         worker = self._take()
         try:
+            try:
+                worker.wait_ready()
+            except (SimulationBusyError, SimulationFailedError, EOFError, OSError) as exc:
+                worker.kill()
+                worker = None
+                if isinstance(exc, SimulationBusyError | SimulationFailedError):
+                    raise
+                raise SimulationFailedError("the simulation process died while starting") from None
             worker.conn.send(inp)
             if not worker.conn.poll(self.timeout_s):
                 worker.kill()
