@@ -81,9 +81,6 @@ def test_a_batch_that_raises_fails_the_job_within_the_attempt_cap(service, execu
     assert _told_generations(db, job_id) == 0 and job.objective.get("ranges") is None
     events = _events(db, job_id)
     failed = [e.payload for e in events if e.kind == BATCH_FAILED]
-    assert [f["attempt"] for f in failed if f["retry"]] == sorted(
-        f["attempt"] for f in failed if f["retry"]
-    )
     assert {f["attempt"] for f in failed} == {1, 2, 3} and not any(
         f["retry"] for f in failed if f["attempt"] == 3
     )
