@@ -65,6 +65,14 @@ class GenerationOut(BaseModel):
         "fallback, real), its mode once told (surrogate or fallback), Kendall τ, designs "
         "simulated in full/partially and only modelled, and the re-simulated rows' indices",
     )
+    phase: str | None = Field(
+        None,
+        description="Composite strategies (auto, ga+lsq): the phase that asked the "
+        "generation: start (Sobol' sample), global (CMA-ES or the GA) or local (least squares)",
+    )
+    lsq_start: int | None = Field(
+        None, description="Local phase: the least-squares start (0 = the best earlier design)"
+    )
 
 
 class IndividualOut(BaseModel):

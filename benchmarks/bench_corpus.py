@@ -9,8 +9,10 @@ deviation in resolutions (comparable across runs, ADR 0018), the criteria droppe
 generation 0, the simulations and the wall time. Tuning and held-out tires are reported
 apart. Writes ``docs/corpus-validation.md`` and ``benchmarks/corpus_results.json``.
 
-Run: ``.venv/bin/python benchmarks/bench_corpus.py [--out DIR] [--resume] [--only ID ...]``
-(``--resume`` reuses the ``result.json`` of cases already run in ``DIR``). About 1–2 min per
+Run: ``.venv/bin/python benchmarks/bench_corpus.py [--out DIR] [--resume] [--only ID ...]
+[--part tuning|held-out] [--strategy S [--settings JSON]] [--json FILE]`` (``--resume``
+reuses the ``result.json`` of cases already run in ``DIR``; a variant — a part, a strategy
+— writes its rows to ``--json`` and leaves the docs alone). About 1–2 min per
 case on 2 cores; 18 cases.
 """
 
@@ -41,7 +43,7 @@ def cases(split: dict) -> list[dict]:
     return out
 
 
-def run_case(case: dict, out: Path, resume: bool) -> dict:
+def run_case(case: dict, out: Path, resume: bool, optimizer: list[str] | None = None) -> dict:
     """Run (or reuse) one case; the figures of the module docstring."""
     d = out / case["case"].replace("/", "__")
     result = d / "result.json"
@@ -53,6 +55,7 @@ def run_case(case: dict, out: Path, resume: bool) -> dict:
                str(ROOT / case["tire_file"]), "--out", str(d)]  # fmt: skip
         if case["car"] != "midsize_default":
             cmd += ["--vehicle", str(ROOT / case["car_file"])]
+        cmd += optimizer or []
         proc = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
         wall = time.perf_counter() - t0
         if proc.returncode != 0:
@@ -220,17 +223,26 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=Path("/tmp/tireopt-corpus"))
     ap.add_argument("--resume", action="store_true")
     ap.add_argument("--only", nargs="*", default=None, help="case ids (car/tire) to run")
+    ap.add_argument("--part", choices=("tuning", "held-out"), help="only this part's cases")
+    ap.add_argument("--strategy", help="validate --strategy (default: the validation's)")
+    ap.add_argument("--settings", help="validate --settings (JSON, with --strategy)")
+    ap.add_argument("--json", type=Path, help="write the rows here (a variant: docs untouched)")
     args = ap.parse_args()
     split = json.loads((ROOT / "corpus" / "split.json").read_text(encoding="utf-8"))
-    todo = [c for c in cases(split) if args.only is None or c["case"] in args.only]
+    todo = [c for c in cases(split) if (args.only is None or c["case"] in args.only)
+            and (args.part is None or c["part"] == args.part)]  # fmt: skip
+    optimizer = (["--strategy", args.strategy] if args.strategy else []) + (
+        ["--settings", args.settings] if args.settings else [])  # fmt: skip
     rows = []
     for c in todo:
-        row = run_case(c, args.out, args.resume)
+        row = run_case(c, args.out, args.resume, optimizer)
         rows.append(row)
         print(json.dumps({k: row.get(k) for k in ("case", "part", "best_error", "worst_maneuver",
                                                    "passed", "simulations", "wall_s",
                                                    "failed")}), flush=True)  # fmt: skip
-    if args.only is None:
+    if args.json is not None:
+        args.json.write_text(json.dumps(rows, indent=1) + "\n", encoding="utf-8")
+    elif args.only is None and args.part is None and not optimizer:
         (ROOT / "benchmarks" / "corpus_results.json").write_text(
             json.dumps(rows, indent=1) + "\n", encoding="utf-8"
         )

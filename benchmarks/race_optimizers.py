@@ -95,7 +95,7 @@ POP = 120
 BUDGET = MAX_GENERATIONS * POP
 #: Bits per design variable, initial per-CV mutation rate of our GA (pymoo's per-bit rate).
 BITS, P_MUTATION0 = 16, 0.1
-STRATEGIES = ("ga", "pymoo-ga", "cmaes", "de")
+STRATEGIES = ("ga", "pymoo-ga", "cmaes", "de", "lsq", "ga+lsq", "auto")
 
 
 # ============================================================================ bookkeeping
@@ -184,7 +184,8 @@ class Run(ABC):
 class OptimizerRun(Run):
     """A :func:`ga.make_optimizer` strategy (``ga``, ``cmaes``, ``de``)."""
 
-    def __init__(self, strategy, space, seed, objective, method_stops: bool) -> None:
+    def __init__(self, strategy, space, seed, objective, method_stops: bool,
+                 extra: dict | None = None) -> None:  # fmt: skip
         from ga import make_optimizer
 
         super().__init__(seed, objective)
@@ -195,9 +196,14 @@ class OptimizerRun(Run):
 
             lam = CMAESSettings().popsize or 4 + int(3 * math.log(space.dim))
             settings["max_generations"] = math.ceil(BUDGET / lam)
+        elif strategy in ("lsq", "ga+lsq", "auto"):  # their batches vary: the budget is BUDGET
+            settings["max_generations"] = 10**6
+            if strategy != "ga+lsq":
+                settings.pop("derivative_tol", None)  # off by default (0), method stops or not
         else:
             settings["max_generations"] = MAX_GENERATIONS
-        self.opt = make_optimizer(strategy, space, objective, settings, seed)
+        self.opt = make_optimizer(strategy, space, objective, {**settings, **(extra or {})},
+                                  seed)  # fmt: skip
 
     def ask(self) -> np.ndarray:
         return self.opt.ask()
@@ -213,7 +219,7 @@ class OptimizerRun(Run):
         return BUDGET
 
     def _max_generations(self) -> int:
-        return MAX_GENERATIONS if self.strategy != "cmaes" else 10**9
+        return MAX_GENERATIONS if self.strategy in ("ga", "de") else 10**9
 
 
 # ============================================================================ pymoo's GA
@@ -371,6 +377,7 @@ def race_strategy(
     seeds: list[int],
     ranges: dict[int, np.ndarray | None],
     method_stops: bool,
+    extra: dict | None = None,
 ) -> tuple[list[RunRecord], float, float]:
     """All seeds of one strategy in lockstep; (records, wall [s], evaluation time [s])."""
     t_start = time.perf_counter()
@@ -380,7 +387,7 @@ def race_strategy(
         if strategy == "pymoo-ga":
             runs.append(PymooRun(curve.space, s, obj, curve))
         else:
-            runs.append(OptimizerRun(strategy, curve.space, s, obj, method_stops))
+            runs.append(OptimizerRun(strategy, curve.space, s, obj, method_stops, extra))
     t_eval = 0.0
     while live := [r for r in runs if not r.done]:
         xs = [r.ask() for r in live]
@@ -455,6 +462,12 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--jobs", type=int, default=1,
                         help="worker processes for the evaluation of each batch")  # fmt: skip
     parser.add_argument("--json", type=Path, help="write every run's record here")
+    parser.add_argument(
+        "--settings",
+        type=json.loads,
+        default={},
+        help='settings per strategy, e.g. \'{"auto": {"starts": 5}}\'',
+    )
     args = parser.parse_args(argv)
     seeds = list(range(3 if args.quick else args.seeds))
     t0 = time.perf_counter()
@@ -473,7 +486,13 @@ def main(argv: list[str] | None = None) -> None:
     rows, records = [], []
     for strategy in args.strategies:
         recs, wall, t_eval = race_strategy(
-            strategy, curve, evaluate, seeds, ranges, args.method_stops
+            strategy,
+            curve,
+            evaluate,
+            seeds,
+            ranges,
+            args.method_stops,
+            args.settings.get(strategy),
         )
         records += recs
         rows.append(summarise(recs, wall, t_eval))

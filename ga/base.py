@@ -256,6 +256,10 @@ class GenerationRecord:
     median_error: float
     population: int
     mutation_rate: float | None = None
+    #: Composite strategies (:mod:`ga.auto`): the phase that asked the generation ("start",
+    #: "global" or "local") and, in the local phase, the least-squares start (0 = best).
+    phase: str | None = None
+    start: int | None = None
 
 
 @dataclass
@@ -303,6 +307,11 @@ class Optimizer(ABC):
     def ask(self) -> np.ndarray:
         """The next batch of design vectors, shape (n, d), inside [lb, ub]."""
 
+    def asking(self) -> tuple[str | None, int | None]:
+        """The phase and least-squares start of the generation the next :meth:`ask` returns
+        (composite strategies, :mod:`ga.auto`); ``(None, None)`` for a single strategy."""
+        return None, None
+
     @abstractmethod
     def tell(self, fitness: np.ndarray | None = None, omc: np.ndarray | None = None) -> None:
         """Results of the last :meth:`ask`: errors (n,) and/or the OMC (n, k).
@@ -337,6 +346,24 @@ class Optimizer(ABC):
         return json.dumps({"strategy": self.strategy, **self.state()})
 
     # helpers for subclasses
+    def _setup(self, space: DesignSpace, objective: Objective | None, settings, seed) -> None:
+        """What every strategy's constructor starts with: the seed checked (an integer >= 0),
+        the settings validated (:attr:`settings_type`), the run's bookkeeping at zero."""
+        if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+            raise SettingsError(f"seed: must be an integer >= 0 (got {seed!r})")
+        t = self.settings_type
+        self.space, self.objective, self.seed = space, objective, int(seed)
+        self.settings = settings if isinstance(settings, t) else t.validated(settings)
+        self.generation = 0
+        self.evaluations = 0
+        self.history: list[GenerationRecord] = []
+        self.stop_reason = None
+        self.best_x: np.ndarray | None = None
+        self.best_error = math.inf
+        self.best_omc: np.ndarray | None = None
+        self._elapsed = 0.0
+        self._t0 = time.perf_counter()
+
     _elapsed: float = 0.0  #: wall-clock seconds of earlier sessions (restored from the state)
     _t0: float = 0.0  #: ``time.perf_counter()`` at construction or restore
 

@@ -6,15 +6,18 @@ box centre (or ``x0``) with step size ``sigma0`` (in u) and pycma's own bound ha
 normal deviates come from a private ``np.random.default_rng(seed)`` (option ``randn``, with
 ``seed=nan``), so numpy's global random state is neither used nor changed.
 
-Stop criteria are the GA's (:mod:`ga.settings`), checked after every tell in this order:
-fitness (best Err < ``target_error``), derivative (best Err improved by less than
-``derivative_tol`` over ``derivative_window`` generations), ``max_generations`` (generation 0
-included), ``max_wall_s`` (wall-clock seconds summed over resumed sessions). pycma's own
-criteria on f, budget and time (``tolfun``, ``tolfunhist``, ``tolstagnation``,
-``tolflatfitness``, ``maxiter``, ...) are switched off: they would, e.g., end the run after one
-generation in which every simulation failed (flat f). Its criteria on a degenerate search
-distribution (``tolx``, ``tolxstagnation``, ``tolfacupx``, ``tolupsigma``, ``tolconditioncov``)
-stay and, if one fires first, the stop reason is ``"cma:<criterion>"``.
+Stop criteria, checked after every tell in this order: fitness (best Err < ``target_error``),
+the GA's derivative criterion (**off by default** for CMA-ES: its 5 % over 4 generations is
+tuned to the GA and stopped a 4-CV CMA-ES job at generation 11 with Err 198 %, issue 23),
+``max_generations`` (generation 0 included), ``max_wall_s`` (wall-clock seconds summed over
+resumed sessions); then pycma's criteria on a degenerate search distribution (``tolx`` —
+every step below ``tolx`` = 1e-6 of the box —, ``tolxstagnation``, ``tolfacupx``,
+``tolupsigma``, ``tolconditioncov``; stop reason ``"cma:<criterion>"``); then the stagnation
+rule ``"cma:tolfun"``: the best error improved by less than ``tolfun_rel`` (1e-3, relative)
+over pycma's ``tolfunhist`` window of 10 + ⌈30 d/λ⌉ generations. pycma's absolute criteria
+on f (``tolfun``, ``tolfunhist``, ``tolflatfitness``) and its budget criteria stay off: they
+would, e.g., end the run after one generation in which every design missed a criterion (flat
+f).
 
 Exact resume by deterministic replay: the state keeps the seed, the settings and every told
 error vector; :meth:`CMAESOptimizer.from_state` rebuilds the pycma object by replaying
@@ -48,9 +51,28 @@ from ga.stopping import StopSettings, stop_reason
 class CMAESSettings(StopSettings):
     """Validated CMA-ES settings; unknown names are an error."""
 
+    derivative_tol: float = Field(
+        0.0, ge=0, description="The GA's derivative criterion [%] (off: 0; CMA-ES has its own "
+        "stagnation rule, tolfun_rel)",
+    )  # fmt: skip
     popsize: int | None = Field(None, ge=2, description="λ; None: pycma's 4 + ⌊3 ln d⌋")
     sigma0: float = Field(0.25, gt=0, le=1, description="Initial step size in u ∈ [0, 1]^d")
     x0: list[float] | None = Field(None, description="Start design (x units); None: box centre")
+    tolfun_rel: float = Field(
+        1e-3, ge=0, lt=1,
+        description="Stagnation: stop ('cma:tolfun') when the best error improved by less than "
+        "this fraction over pycma's history window 10 + ⌈30 d/λ⌉ generations (0: off)",
+    )  # fmt: skip
+    tolx: float = Field(
+        1e-6, gt=0, le=1,
+        description="pycma's tolx: stop ('cma:tolx') when every coordinate's step is below "
+        "this (in u, the share of the box)",
+    )  # fmt: skip
+
+    def history_window(self, dim: int) -> int:
+        """Generations of the stagnation rule: pycma's ``tolfunhist`` window 10 + ⌈30 d/λ⌉."""
+        lam = self.popsize or 4 + int(3 * math.log(dim))
+        return 10 + math.ceil(30 * dim / lam)
 
 
 class _Randn:
@@ -63,9 +85,10 @@ class _Randn:
         return self._rng.standard_normal(shape)
 
 
-def _cma_options(popsize: int, seed: int) -> dict:
+def _cma_options(popsize: int, seed: int, tolx: float) -> dict:
     """pycma options: box [0, 1]^d, private randomness, quiet, only degeneracy stops."""
     return {
+        "tolx": tolx,
         "bounds": [0, 1],
         "popsize": popsize,
         "randn": _Randn(np.random.default_rng(seed)),
@@ -148,7 +171,7 @@ class CMAESOptimizer(Optimizer):
         self.best_error = math.inf
         self.best_omc: np.ndarray | None = None
         self._es = cma.CMAEvolutionStrategy(
-            u0, s.sigma0, _cma_options(self.settings.popsize, self.seed)
+            u0, s.sigma0, _cma_options(self.settings.popsize, self.seed, s.tolx)
         )
         self._told: list[list[float]] = []  # every told error vector (the replay log)
         self._pending: list[np.ndarray] | None = None  # pycma's asked solutions, not yet told
@@ -189,9 +212,21 @@ class CMAESOptimizer(Optimizer):
             self.generation, self.evaluations, self.best_error, float(np.median(err)), n, None
         ))  # fmt: skip
         self.generation += 1
-        self.stop_reason = stop_reason(
-            self.history, self.generation, self.settings, self.elapsed()
-        ) or (f"cma:{','.join(cma_stop)}" if cma_stop else None)
+        self.stop_reason = (
+            stop_reason(self.history, self.generation, self.settings, self.elapsed())
+            or (f"cma:{','.join(cma_stop)}" if cma_stop else None)
+            or self._stagnation()
+        )
+
+    def _stagnation(self) -> str | None:
+        """``"cma:tolfun"`` when the best error improved by less than ``tolfun_rel`` (relative)
+        over the history window (:meth:`CMAESSettings.history_window`)."""
+        tol = self.settings.tolfun_rel
+        w = self.settings.history_window(self.space.dim)
+        if tol <= 0 or len(self.history) <= w:
+            return None
+        before = self.history[-1 - w].best_error
+        return "cma:tolfun" if before - self.best_error < tol * before else None
 
     # ------------------------------------------------------------------ results
     def result(self) -> OptimizationResult:

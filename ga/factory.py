@@ -6,7 +6,7 @@ import json
 
 from ga.base import DesignSpace, Objective, Optimizer, SettingsError
 
-STRATEGIES = ("ga", "cmaes", "de", "lsq")
+STRATEGIES = ("auto", "ga+lsq", "ga", "cmaes", "de", "lsq")
 
 
 def _class(strategy: str) -> type:
@@ -19,6 +19,14 @@ def _class(strategy: str) -> type:
         from ga.cmaes import CMAESOptimizer
 
         return CMAESOptimizer
+    if strategy == "auto":
+        from ga.auto import AutoOptimizer
+
+        return AutoOptimizer
+    if strategy == "ga+lsq":
+        from ga.auto import GALSQOptimizer
+
+        return GALSQOptimizer
     if strategy == "lsq":
         from ga.least_squares import LeastSquaresOptimizer
 
@@ -35,8 +43,9 @@ def make_optimizer(
     settings: dict | None = None,
     seed: int = 0,
 ) -> Optimizer:
-    """An optimizer of ``strategy`` ("ga", "cmaes", "de" or "lsq"); the caller need not care
-    which. ``lsq`` works on the OMC residuals and needs ``objective`` by the first tell."""
+    """An optimizer of ``strategy`` (:data:`STRATEGIES`); the caller need not care which.
+    ``lsq``, ``auto`` and ``ga+lsq`` work on the OMC residuals and need ``objective`` by the
+    first tell."""
     if strategy not in STRATEGIES:
         raise SettingsError(f"strategy: unknown '{strategy}'; known: {', '.join(STRATEGIES)}")
     return _class(strategy)(space, objective, settings, seed)

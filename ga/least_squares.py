@@ -26,6 +26,16 @@ about 6,600). Every generation is one batch of simulations:
    ``restarts`` remain and the best error is above ``target_error``: then the next best
    design of generation 0 not yet used becomes the centre (``λ = lambda0``, a new Jacobian;
    a multi-start from the start sample, ADR 0018), and the best over all starts is kept.
+4. **convergence** (the step, progress and gradient tolerances): an accepted step with
+   ``max |δu| < xtol``; a centre whose merit fell by less than the fraction ``ftol`` over
+   its last ``ftol_window`` accepted steps (MINPACK's relative reduction, over a window:
+   Moré, Garbow & Hillstrom 1980, ANL-80-74); or a Jacobian whose projected gradient of the
+   merit is below ``gtol × merit`` (``max_j |∂merit/∂u_j|``, Σ|r| or Σ r²) ends the start
+   like a stall (``"lsq:xtol"`` / ``"lsq:ftol"`` / ``"lsq:gtol"``, or the next start).
+
+:meth:`LeastSquaresOptimizer.start_from` replaces generation 0 by designs told elsewhere
+(the global phase of the ``auto`` strategy, :mod:`ga.auto`): they become the centre and the
+restart points, best first, without being simulated again.
 
 A missing (non-finite) OMC gets the residual :data:`MISSING_RESIDUAL`. The stop criteria are
 the shared ones (:mod:`ga.stopping`); the derivative criterion is off by default
@@ -36,8 +46,6 @@ plain data (the method is deterministic given the told values), so
 
 from __future__ import annotations
 
-import math
-import time
 import warnings
 from typing import Literal, Self
 
@@ -51,7 +59,6 @@ from ga.base import (
     Objective,
     OptimizationResult,
     Optimizer,
-    SettingsError,
 )
 from ga.stopping import StopSettings, json_floats, stop_reason, unjson_floats
 
@@ -78,8 +85,25 @@ class LSQSettings(StopSettings):
     )
     restarts: int = Field(
         0, ge=0, le=100,
-        description="When stalled above target_error: start again from the next best design "
-        "of generation 0 (this many times); the best over all starts is the result",
+        description="When converged or stalled above target_error: start again from the next "
+        "best design of generation 0 (this many times); the best over all starts is the result",
+    )  # fmt: skip
+    xtol: float = Field(
+        1e-8, ge=0, le=0.1,
+        description="Step tolerance: an accepted step with max |δu| below this (in u, the "
+        "share of the box) has converged (0: off)",
+    )  # fmt: skip
+    ftol: float = Field(
+        0.0, ge=0, lt=1,
+        description="Progress tolerance: a start has converged when its centre's merit fell "
+        "by less than this fraction over its last ftol_window accepted steps (0: off)",
+    )  # fmt: skip
+    ftol_window: int = Field(4, ge=1, le=1000, description="Accepted steps of the ftol rule")
+    gtol: float = Field(
+        1e-8, ge=0, le=1,
+        description="Gradient tolerance: the centre has converged when the projected "
+        "gradient of the merit, max |∂merit/∂u_j| (a move across the whole box), is below "
+        "gtol × merit (0: off)",
     )  # fmt: skip
 
 
@@ -115,20 +139,7 @@ class LeastSquaresOptimizer(Optimizer):
         settings: LSQSettings | dict | None = None,
         seed: int = 0,
     ) -> None:
-        if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-            raise SettingsError(f"seed: must be an integer >= 0 (got {seed!r})")
-        self.space = space
-        self.objective = objective
-        self.settings = settings if isinstance(settings, LSQSettings) else LSQSettings.validated(
-            settings)  # fmt: skip
-        self.seed = int(seed)
-        self.generation = 0
-        self.evaluations = 0
-        self.history: list[GenerationRecord] = []
-        self.stop_reason: str | None = None
-        self.best_x: np.ndarray | None = None
-        self.best_error = math.inf
-        self.best_omc: np.ndarray | None = None
+        self._setup(space, objective, settings, seed)
         self.phase: Phase = "init"
         self.lam = float(self.settings.lambda0)
         self.u_c: np.ndarray | None = None  #: centre (normalised)
@@ -143,8 +154,7 @@ class LeastSquaresOptimizer(Optimizer):
         self.start_r: np.ndarray | None = None  #: their residuals
         self.start_o: np.ndarray | None = None  #: their told OMC
         self.next_start = 1  #: index into ``starts`` of the next restart
-        self._elapsed = 0.0
-        self._t0 = time.perf_counter()
+        self.merits: list[float] = []  #: the current start's centre merits (accepted steps)
 
     # ------------------------------------------------------------------ helpers
     def residuals(self, omc: np.ndarray) -> np.ndarray:
@@ -214,6 +224,7 @@ class LeastSquaresOptimizer(Optimizer):
         self._keep_best(self.space.from_unit(self._pending), err, told)
         r = self.residuals(told)
         ss = self._merit(r)
+        converged = None
         if self.phase == "init":
             j = int(np.argmin(ss))
             self.u_c, self.r_c, self.phase = self._pending[j].copy(), r[j].copy(), "jacobian"
@@ -223,15 +234,25 @@ class LeastSquaresOptimizer(Optimizer):
                 self.starts = self._pending[order].copy()
                 self.start_r, self.start_o = r[order].copy(), told[order].copy()
         elif self.phase == "jacobian":
-            self.jac = (r - self.r_c[None, :]).T / self._steps[None, :]
+            # C order, as a restored state has it: the step's matrix products then sum in the
+            # same order (an F-ordered transpose gives results 1 ulp apart, no exact resume)
+            self.jac = np.ascontiguousarray((r - self.r_c[None, :]).T / self._steps[None, :])
             self.phase = "step"
-        else:
+            if self._gradient_small():
+                converged = "lsq:gtol"
+        elif self.phase == "step":
             j = int(np.argmin(ss))
             self._lam_tried = self.lam
             self.step_failed = not ss[j] < self._merit(self.r_c)
             if not self.step_failed:
+                moved = float(np.max(np.abs(self._pending[j] - self.u_c)))
                 self.u_c, self.r_c, self.o_c = self._pending[j].copy(), r[j].copy(), told[j].copy()
                 self.lam, self.phase = float(self._steps[j]) / 3.0, "jacobian"
+                self.merits.append(float(ss[j]))
+                if moved < self.settings.xtol:
+                    converged = "lsq:xtol"
+                elif self._progress_small():
+                    converged = "lsq:ftol"
             else:
                 self.lam = float(self._steps[-1]) * 10.0
         self._pending = self._steps = None
@@ -242,8 +263,27 @@ class LeastSquaresOptimizer(Optimizer):
         self.generation += 1
         self.stop_reason = stop_reason(self.history, self.generation, self.settings,
                                        self.elapsed())  # fmt: skip
-        if self.stop_reason is None and self.lam > LAMBDA_MAX and not self._restart():
-            self.stop_reason = "lsq:stalled"
+        if self.stop_reason is None and self.lam > LAMBDA_MAX:
+            converged = "lsq:stalled"
+        if self.stop_reason is None and converged is not None and not self._restart():
+            self.stop_reason = converged
+
+    def _progress_small(self) -> bool:
+        """The merit fell by less than ``ftol`` (relative) over ``ftol_window`` steps."""
+        w, m = self.settings.ftol_window, self.merits
+        if self.settings.ftol <= 0 or len(m) <= w:
+            return False
+        return m[-1 - w] - m[-1] < self.settings.ftol * m[-1 - w]
+
+    def _gradient_small(self) -> bool:
+        """The projected gradient of the merit at the centre is below ``gtol × merit``."""
+        if self.settings.gtol <= 0:
+            return False
+        r = self.r_c
+        g = self.jac.T @ (np.sign(r) if self.settings.norm == "l1" else 2.0 * r)
+        free = ~(((self.u_c >= 1.0) & (g < 0)) | ((self.u_c <= 0.0) & (g > 0)))
+        gmax = float(np.max(np.abs(g[free]), initial=0.0))
+        return gmax < self.settings.gtol * float(self._merit(r))
 
     def _restart(self) -> bool:
         """Move the centre to the next start (module docstring); False if none is left."""
@@ -258,6 +298,7 @@ class LeastSquaresOptimizer(Optimizer):
                                         self.start_o[k].copy())  # fmt: skip
         self.lam, self.phase, self.step_failed = float(self.settings.lambda0), "jacobian", False
         self.next_start += 1
+        self.merits = []
         return True
 
     # ------------------------------------------------------------------ assistance
@@ -270,6 +311,32 @@ class LeastSquaresOptimizer(Optimizer):
         if x.shape[1] != self.space.dim or x.shape[0] == 0:
             raise ValueError(f"x: expected (n >= 1, {self.space.dim}) designs, got {x.shape}")
         self._pending, self._steps = self.space.to_unit(x), None
+
+    def start_from(self, x: np.ndarray, omc: np.ndarray) -> None:
+        """Start at designs told elsewhere instead of generation 0 (module docstring).
+
+        ``x`` (n, d; SI, inside the box) and their told ``omc`` (n, k): the one with the
+        smallest merit becomes the centre, the others (in order of merit) the restart points
+        (``restarts`` of them at most). Needs the objective with its ranges; the next ask is
+        the Jacobian at the centre."""
+        if self.phase != "init" or self.history or self._pending is not None:
+            raise RuntimeError("start_from: only before generation 0 is asked")
+        if self.objective is None or self.objective.ranges is None:
+            raise RuntimeError("start_from: the objective needs its ranges")
+        x = np.atleast_2d(np.asarray(x, dtype=float))
+        told = np.atleast_2d(np.asarray(omc, dtype=float))
+        if x.shape[1] != self.space.dim or x.shape[0] == 0 or told.shape[0] != x.shape[0]:
+            raise ValueError(f"x, omc: expected (n >= 1, {self.space.dim}) designs and n OMC "
+                             f"rows, got {x.shape} and {told.shape}")  # fmt: skip
+        r = self.residuals(told)
+        order = np.argsort(self._merit(r), kind="stable")
+        u = self.space.to_unit(x)[order]
+        self.starts, self.start_r, self.start_o = u, r[order].copy(), told[order].copy()
+        self.u_c, self.r_c, self.o_c = u[0].copy(), self.start_r[0].copy(), self.start_o[0].copy()
+        self.phase, self.next_start = "jacobian", 1
+        err = self.objective.error(told[order])
+        self.best_x, self.best_error = self.space.from_unit(u[:1])[0], float(err[0])
+        self.best_omc = told[order][0].copy()
 
     def centre(self) -> tuple[np.ndarray, np.ndarray]:
         """The current centre (SI) and its told OMC: what a Jacobian generation differs from.
@@ -312,6 +379,7 @@ class LeastSquaresOptimizer(Optimizer):
                 ("pending", self._pending), ("steps", self._steps), ("starts", self.starts),
                 ("start_r", self.start_r), ("start_o", self.start_o))},
             "next_start": self.next_start,
+            "merits": list(self.merits),
             **self._progress_state(),
         }  # fmt: skip
 
@@ -328,4 +396,5 @@ class LeastSquaresOptimizer(Optimizer):
         keys = ("starts", "start_r", "start_o")
         opt.starts, opt.start_r, opt.start_o = (unjson_floats(state.get(k)) for k in keys)
         opt.next_start = int(state.get("next_start", 1))
+        opt.merits = [float(v) for v in state.get("merits", [])]
         return opt

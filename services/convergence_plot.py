@@ -5,8 +5,28 @@ from __future__ import annotations
 from pathlib import Path
 
 
+def phase_changes(generations: list[dict]) -> list[tuple[int, str]]:
+    """``(number, label)`` of each generation that begins a phase or a least-squares start
+    (composite strategies: ``phase``/``lsq_start`` of the rows; none for the others)."""
+    out, last = [], (None, None)
+    for x in generations:
+        key = (x.get("phase"), x.get("lsq_start"))
+        if key[0] is not None and key != last:
+            out.append((x["number"], key[0] if key[1] is None else f"lsq start {key[1]}"))
+        last = key
+    return out
+
+
+def _mark_phases(ax, generations: list[dict]) -> None:
+    for number, label in phase_changes(generations):
+        ax.axvline(number - 0.5, color="tab:purple", lw=0.8, alpha=0.6)
+        ax.annotate(label, (number - 0.5, 1.0), xycoords=("data", "axes fraction"),
+                    rotation=90, va="top", ha="right", fontsize=7, color="tab:purple")  # fmt: skip
+
+
 def write_convergence_plot(generations: list[dict], path: Path, title: str = "") -> Path:
-    """PNG of ``[{number, best_error, median_error, size}]``: Err [%] (log) and population."""
+    """PNG of ``[{number, best_error, median_error, size}]``: Err [%] (log) and population;
+    a composite strategy's phases and least-squares starts as labelled vertical lines."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -22,6 +42,7 @@ def write_convergence_plot(generations: list[dict], path: Path, title: str = "")
     ax.semilogy(g, [x["best_error"] for x in generations], ".", label="best of generation")
     ax.semilogy(g, [x["median_error"] for x in generations], "--", label="median of generation")
     ax.axhline(1.0, color="grey", lw=0.8, ls=":", label="Err = 1 %")
+    _mark_phases(ax, generations)
     ax.set_xlabel("generation")
     ax.set_ylabel("Err [%]")
     ax.grid(True, which="both", alpha=0.3)

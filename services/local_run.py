@@ -35,7 +35,8 @@ class LocalRun:
 
 
 def generation_rows(session: Session, job_id: str) -> list[dict]:
-    """Per evaluated generation: ``{number, best_error, median_error, size, mutation_rate}``.
+    """Per evaluated generation: ``{number, best_error, median_error, size, mutation_rate,
+    phase, lsq_start}`` (the last two: composite strategies, else None).
 
     ``best_error``/``median_error`` are the method's Err [%] of that generation's individuals;
     ``mutation_rate`` is the GA's rate that produced the generation (None for other strategies).
@@ -49,7 +50,8 @@ def generation_rows(session: Session, job_id: str) -> list[dict]:
     )
     return [
         {"number": g.number, "best_error": g.best_error, "median_error": g.median_error,
-         "size": g.size, "mutation_rate": g.mutation_rate}
+         "size": g.size, "mutation_rate": g.mutation_rate, "phase": g.phase,
+         "lsq_start": g.lsq_start}
         for g in rows
     ]  # fmt: skip
 

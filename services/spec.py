@@ -249,12 +249,15 @@ class SurrogateSpec(_Strict):
 
 
 class OptimizerSpec(_Strict):
-    """``strategy`` (ga | cmaes | de | lsq) and its settings (GA names as in ``ga.settings``);
-    ``surrogate`` switches on the meta-model-assisted loop (:class:`SurrogateSpec`): with a
+    """``strategy`` and its settings (:mod:`ga.factory`; GA names as in ``ga.settings``):
+    ``auto`` (the default: a global phase handing over to multi-start least squares,
+    :mod:`ga.auto`, ADR 0019), ``ga+lsq`` (the method's GA, then least squares), ``ga`` (the
+    method's GA alone), ``cmaes``, ``de``, ``lsq``. ``surrogate`` switches on the
+    meta-model-assisted loop (:class:`SurrogateSpec`) of a single strategy: with a
     population strategy the meta-model ranks each generation, with ``lsq`` it supplies the
     Jacobian rows of the criteria it is trusted with (the DoE then starts the run)."""
 
-    strategy: Literal["ga", "cmaes", "de", "lsq"] = "ga"
+    strategy: Literal["auto", "ga+lsq", "ga", "cmaes", "de", "lsq"] = "auto"
     settings: dict[str, Any] = Field(default_factory=dict)
     surrogate: SurrogateSpec | None = None
 
@@ -442,6 +445,9 @@ class JobSpec(_Strict):
         population sent as the string ``"2000"`` counts, and is stored, as 2000.
         """
         strategy = self.optimizer.strategy
+        if self.optimizer.surrogate is not None and strategy in ("auto", "ga+lsq"):
+            raise ValueError(f"optimizer.surrogate: not with strategy '{strategy}' (a "
+                             "composite); choose lsq, ga, cmaes or de")  # fmt: skip
         try:
             settings = validated_settings(strategy, self.optimizer.settings)
         except SettingsError as exc:

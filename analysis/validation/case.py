@@ -3,8 +3,9 @@
 A real (measured) tire is simulated on the vehicle through the five-maneuver set
 :data:`VALIDATION_MANEUVERS`; its objective maneuver criteria (OMC) become the targets of an
 optimization that starts from a *generic* base tire and varies the characteristic values
-(CVs) :data:`FULL_CVS` within the catalogue's default bounds (``--quick``: the same CVs by
-least squares, :data:`QUICK_OPTIMIZER`). Nothing
+(CVs) :data:`FULL_CVS` within the catalogue's default bounds with the default strategy
+``auto`` (:data:`FULL_OPTIMIZER`; ``--quick``: a smaller budget, :data:`QUICK_OPTIMIZER`).
+Nothing
 of the real tire reaches the optimizer but those target values.
 
 Generic base tire (default)
@@ -69,23 +70,60 @@ REDUCED_CVS: tuple[str, ...] = (
     "camber_stiffness_nom", "fy_kappa_induced",
 )  # fmt: skip
 
-#: Optimizer of the full validation: the population search (see ADR 0009 for the choice).
+#: Optimizer of the full validation: the default strategy ``auto`` (ADR 0019) with the
+#: full budget — more least-squares starts and generations than ``--quick``, and the
+#: wall-clock limit of the earlier population search (ADR 0009).
 FULL_OPTIMIZER: dict = {
-    "strategy": "cmaes",
-    "settings": {"popsize": 24, "max_generations": 1000, "derivative_tol": 0.0,
-                 "target_error": 1.0, "max_wall_s": 540.0},
+    "strategy": "auto",
+    "settings": {"init_samples": 24, "global_generations": 0, "starts": 10,
+                 "max_generations": 1000, "target_error": 1.0, "max_wall_s": 540.0},
 }  # fmt: skip
-#: Optimizer of ``--quick``: least squares on the OMC residuals from 24 Sobol' designs
-#: (ADR 0014), the same CVs in about a tenth of the simulations. ``fd_step`` 3e-3 of the box
-#: (ADR 0018): the corpus-fitted box is wider, and the 1e-2 default then differences over a
-#: step too long for the ramp-steer criteria (MF 6.1 sample, tuning part: 2.1 % stalled vs
-#: 1.08 % at 120 generations); ``restarts`` 2: a run that stalls above 1 % starts again from
-#: the next best Sobol' design (the 205/60R15 book tire of the tuning part stalled at 3.7 %).
+#: Optimizer of ``--quick``: ``auto`` from 24 Sobol' designs straight to least squares on
+#: the OMC residuals (ADR 0014, 0019) from the five best distinct designs, each start ended
+#: once it gains less than 1 % in 4 steps (``auto``'s defaults, measured on the corpus's
+#: tuning part, ADR 0019). ``fd_step`` 3e-3 of the box (ADR 0018; ``auto``'s default): the
+#: corpus-fitted box is wider, and 1e-2 then differences over a step too long for the
+#: ramp-steer criteria.
 QUICK_OPTIMIZER: dict = {
+    "strategy": "auto",
+    "settings": {"init_samples": 24, "global_generations": 0, "starts": 5,
+                 "max_generations": 160, "target_error": 1.0},
+}  # fmt: skip
+#: ``--quick --surrogate``: least squares alone (the meta-model supplies Jacobian rows,
+#: :mod:`services.coordinator.surrogate_lsq`), with the restarts of ADR 0018.
+QUICK_LSQ_OPTIMIZER: dict = {
     "strategy": "lsq",
     "settings": {"init_samples": 24, "max_generations": 160, "target_error": 1.0,
                  "fd_step": 3e-3, "restarts": 2},
 }  # fmt: skip
+#: The validation's settings of the other strategies (``tireopt validate --strategy``):
+#: quick and full budgets of the same order as ``auto``'s.
+OTHER_OPTIMIZERS: dict[str, tuple[dict, dict]] = {
+    "lsq": (QUICK_LSQ_OPTIMIZER["settings"],
+            {**QUICK_LSQ_OPTIMIZER["settings"], "max_generations": 1000, "restarts": 5,
+             "max_wall_s": 540.0}),
+    "cmaes": ({"popsize": 24, "max_generations": 80, "derivative_tol": 0.0,
+               "target_error": 1.0},
+              {"popsize": 24, "max_generations": 1000, "derivative_tol": 0.0,
+               "target_error": 1.0, "max_wall_s": 540.0}),
+    "ga+lsq": ({"target_error": 1.0, "max_generations": 160, "global_generations": 20},
+               {"target_error": 1.0, "max_generations": 1000, "max_wall_s": 540.0}),
+    "ga": ({"target_error": 1.0, "max_generations": 20},
+           {"target_error": 1.0, "max_wall_s": 540.0}),
+    "de": ({"target_error": 1.0, "max_generations": 20},
+           {"target_error": 1.0, "max_wall_s": 540.0}),
+}  # fmt: skip
+
+
+def default_optimizer(strategy: str, quick: bool) -> dict:
+    """The validation's optimizer for ``strategy`` (``--quick`` or full budget); a strategy
+    it has no settings for gets that strategy's own defaults."""
+    if strategy == "auto":
+        return dict(QUICK_OPTIMIZER if quick else FULL_OPTIMIZER)
+    pair = OTHER_OPTIMIZERS.get(strategy)
+    return {"strategy": strategy, "settings": {} if pair is None else dict(pair[0 if quick else 1])}
+
+
 #: A population search over :data:`REDUCED_CVS` (``benchmarks/bench_surrogate.py``: the
 #: meta-model ranking populations, ADR 0013); ``--quick --surrogate`` is least squares.
 REDUCED_OPTIMIZER: dict = {
@@ -174,7 +212,8 @@ def validation_spec(
     crit = reference_criteria(real_tir.to_batch(), car, VALIDATION_MANEUVERS)
     base = neutral_base_text(real_tir) if base_text is None else base_text
     if quick:  # with a surrogate, the meta-model supplies Jacobian rows (ADR 0013, addendum)
-        default_cvs, default_opt = QUICK_CVS, QUICK_OPTIMIZER
+        default_cvs = QUICK_CVS
+        default_opt = QUICK_OPTIMIZER if surrogate is None else QUICK_LSQ_OPTIMIZER
     else:
         default_cvs, default_opt = FULL_CVS, FULL_OPTIMIZER
     chosen = cvs if cvs is not None else default_cvs

@@ -43,6 +43,10 @@ COMPENSATION_AXLES: tuple[str, ...] = ("front", "rear")
 #: Half-width of the design box around the tire's own CV, as a fraction of the default width.
 BOX_FRACTION = 0.4
 
+#: CMA-ES from the box centre (the unchanged tire), not ``auto``: measured on the issue-7
+#: example (ADR 0019), CMA-ES reaches Err 3.01 % (error cut 80.6 %) in 3,200 simulations,
+#: ``auto`` stalls at 3.18 % (79.3 %) with 1,620 or 3,220 (a local minimum of least
+#: squares: the target is unreachable), and ``auto`` with 150 CMA-ES generations first 3.57 %.
 COMPENSATION_OPTIMIZER: dict = {
     "strategy": "cmaes",
     "settings": {"popsize": 16, "max_generations": 200, "derivative_tol": 0.0,

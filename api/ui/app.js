@@ -199,9 +199,16 @@ async function jobPage(id, signal) {
   const drawConvergence = (gens) => {
     const ev = gens.filter((g) => g.best_error !== null);
     const n = ev.map((g) => g.number);
+    // composite strategies (auto, ga+lsq): the best of each phase's generations as points,
+    // so the hand-over and every least-squares start are visible (ADR 0019)
+    const phases = [...new Set(ev.map((g) => g.phase).filter((p) => p))];
+    const byPhase = phases.map((p) => {
+      const sel = ev.filter((g) => g.phase === p);
+      return { name: `best (${p})`, kind: "points", x: sel.map((g) => g.number), y: sel.map((g) => g.best_error) };
+    });
     chart(panels.conv, { title: "Err per generation", xlabel: "generation", ylabel: "Err [%]", logY: true, series: [
       { name: "best", x: n, y: ev.map((g) => g.best_error) },
-      { name: "median", x: n, y: ev.map((g) => g.median_error), dash: "5 3" }] });
+      { name: "median", x: n, y: ev.map((g) => g.median_error), dash: "5 3" }, ...byPhase] });
     chart(panels.pop, { title: "Population and mutation rate", xlabel: "generation", ylabel: "size / rate × 100", series: [
       { name: "population", x: gens.map((g) => g.number), y: gens.map((g) => g.size) },
       { name: "mutation × 100", x: ev.map((g) => g.number), y: ev.map((g) => (g.mutation_rate === null ? null : 100 * g.mutation_rate)), dash: "5 3" }] });

@@ -15,10 +15,56 @@ QuickOption = Annotated[
     bool,
     typer.Option(
         "--quick",
-        help="The same 21 CVs by least squares (strategy lsq, ADR 0014): about a tenth of "
-        "the full run's simulations.",
+        help="The same 21 CVs by the default strategy auto with a short budget (its Sobol' "
+        "start handing over to least squares, ADR 0019): about a tenth of the full run's "
+        "simulations.",
     ),
 ]
+StrategyOption = Annotated[
+    str | None,
+    typer.Option(
+        "--strategy",
+        help="Optimizer strategy (auto, ga+lsq, ga, cmaes, de, lsq); default: the validation's "
+        "(auto). Its settings are the validation's defaults for that strategy, or --settings.",
+    ),
+]
+SettingsOption = Annotated[
+    str | None,
+    typer.Option("--settings", help="Optimizer settings as a JSON object (with --strategy)."),
+]
+
+
+def _optimizer_option(strategy: str | None, settings: str | None, quick: bool) -> dict | None:
+    """The ``optimizer`` of a validation from ``--strategy`` / ``--settings`` (None: the
+    validation's default); one-line errors naming the option."""
+    from analysis.validation.case import default_optimizer
+
+    if strategy is None:
+        if settings is not None:
+            fail("--settings: give --strategy too")
+        return None
+    if settings is None:
+        _check_strategy(strategy, {})
+        return default_optimizer(strategy, quick)
+    try:
+        data = json.loads(settings)
+    except json.JSONDecodeError as exc:
+        fail(f"--settings: invalid JSON: {exc.msg} (column {exc.colno})")
+    if not isinstance(data, dict):
+        fail("--settings: a JSON object is required")
+    _check_strategy(strategy, data)
+    return {"strategy": strategy, "settings": data}
+
+
+def _check_strategy(strategy: str, settings: dict) -> None:
+    """Refuse an unknown strategy or bad settings before anything is simulated."""
+    from ga.base import SettingsError
+    from ga.factory import validated_settings
+
+    try:
+        validated_settings(strategy, settings)
+    except SettingsError as exc:
+        fail(f"--strategy {strategy} --settings: {exc}" if settings else f"--strategy: {exc}")
 
 
 def _read_text(path: Path, what: str) -> str:
@@ -130,6 +176,8 @@ def validate_command(
     ] = None,
     vehicle: Annotated[Path | None, typer.Option("--vehicle", help="Vehicle JSON.")] = None,
     quick: QuickOption = False,
+    strategy: StrategyOption = None,
+    settings: SettingsOption = None,
     seed: Annotated[int, typer.Option(help="Seed of the optimizer.")] = 0,
     database_url: Annotated[
         str | None, typer.Option("--database-url", help="Default: sqlite file in --out.")
@@ -164,11 +212,12 @@ def validate_command(
     base_text = _read_text(base, "--base") if base is not None else None
     _warn_dialects(tire, real_text)
     car = _vehicle_dict(vehicle)
+    optimizer = _optimizer_option(strategy, settings, quick)
     try:
         name = f"validation of {tire.name}" + (" (quick)" if quick else "")
         sur = {"model": "gp", "doe_size": doe_size} if surrogate else None
         data, crit = validation_spec(real_text, base_text, car, quick=quick, seed=seed,
-                                     name=name, surrogate=sur)  # fmt: skip
+                                     name=name, surrogate=sur, optimizer=optimizer)  # fmt: skip
     except ValueError as exc:
         fail(f"--tire {tire}: {exc}")
     spec = _spec(data)

@@ -378,7 +378,9 @@ class Coordinator:
             job.context = context
             job.status = JobStatus.RUNNING
             job.started_at = utcnow()
-            self._insert_generation(s, job, 0, x, state, phase)
+            self._insert_generation(
+                s, job, 0, x, state, phase, asked=None if spec.kind in STUDY_KINDS else opt.asking()
+            )
             payload = {"status": JobStatus.RUNNING}
             if dropped:
                 payload["dropped_omc"] = dropped
@@ -388,13 +390,17 @@ class Coordinator:
     def _insert_generation(
         self, s: Session, job: Job, number: int, x: np.ndarray, state: str,
         phase: str | None = None, extra: dict | None = None,
+        asked: tuple[str | None, int | None] | None = None,
     ) -> None:  # fmt: skip
         """Generation ``number`` with its rows; ``phase``: a surrogate job's (sg module),
-        ``extra``: more of its ``surrogate`` dict (an assisted lsq job's chain, sgl module)."""
+        ``extra``: more of its ``surrogate`` dict (an assisted lsq job's chain, sgl module),
+        ``asked``: a composite strategy's phase and least-squares start
+        (:meth:`ga.base.Optimizer.asking`)."""
         n = len(x)
+        opt_phase, lsq_start = asked or (None, None)
         s.add(Generation(
             job_id=job.id, number=number, status=GenerationStatus.EVALUATING, size=n,
-            optimizer_state=state,
+            optimizer_state=state, phase=opt_phase, lsq_start=lsq_start,
             surrogate=None if phase is None else {
                 **(extra or {}), "phase": phase,
                 "full": n if phase in (sg.DOE, sg.REAL, sg.JACOBIAN) else 0,
@@ -586,6 +592,7 @@ class Coordinator:
                                       "best_error": job.result["best_error"]}))  # fmt: skip
         else:
             extra = None if assist is None else assist.after(job, opt, rows, omc, model)
+            asked = opt.asking()
             x = opt.ask()
             if extra is not None:
                 phase = extra.pop("phase")
@@ -593,7 +600,7 @@ class Coordinator:
                 phase = None if job.context.get("surrogate") is None else sg.first_phase(
                     job.context)  # fmt: skip
             state = opt.to_json()
-            self._insert_generation(s, job, gen.number + 1, x, state, phase, extra)
+            self._insert_generation(s, job, gen.number + 1, x, state, phase, extra, asked)
             self._live[job.id] = (state, opt)
         return summary
 

@@ -156,6 +156,10 @@ class Generation(Base):
     #: Surrogate-assisted jobs: the generation's phase and check (``services.coordinator.
     #: surrogate``); None for every other job.
     surrogate: Mapped[dict | None] = mapped_column(JSON, nullable=True)
+    #: Composite strategies (``auto``, ``ga+lsq``; :mod:`ga.auto`): the phase that asked the
+    #: generation (start, global, local) and, in the local phase, its least-squares start.
+    phase: Mapped[str | None] = mapped_column(String(16), nullable=True)
+    lsq_start: Mapped[int | None] = mapped_column(Integer, nullable=True)
     created_at: Mapped[datetime] = mapped_column(UTCDateTime(), default=utcnow)
     evaluated_at: Mapped[datetime | None] = mapped_column(UTCDateTime(), nullable=True)
 

@@ -65,7 +65,11 @@ def test_dashboard_is_not_part_of_the_api_schema(anon):
 # ---------------------------------------------------------------------------- catalogue
 def test_optimizer_catalogue_carries_the_methods_defaults(alice):
     cat = {o["strategy"]: o for o in alice.get("/v1/catalog/optimizers").json()}
-    assert set(cat) == {"ga", "cmaes", "de", "lsq"}
+    assert set(cat) == {"auto", "ga+lsq", "ga", "cmaes", "de", "lsq"}
+    assert next(iter(cat)) == "auto"  # the default strategy comes first (the form's default)
+    auto = {s["name"]: s for s in cat["auto"]["settings"]}
+    assert auto["derivative_tol"]["default"] == 0 and auto["starts"]["minimum"] == 1
+    assert auto["global_settings"]["type"] == "object"
     lsq = {s["name"]: s for s in cat["lsq"]["settings"]}
     assert lsq["norm"]["choices"] == ["l1", "l2"] and lsq["norm"]["default"] == "l1"
     assert lsq["fd_step"]["exclusive_minimum"] == 0 and lsq["derivative_tol"]["default"] == 0

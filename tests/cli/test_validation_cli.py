@@ -150,3 +150,21 @@ def test_validate_bad_input_is_one_line_exit_2(tmp_path):
     lines = res.stderr.strip().splitlines()
     assert res.returncode == 2 and len(lines) == 1, res.stderr
     assert "--vehicle" in lines[0] and "mass" in lines[0], lines
+
+
+@pytest.mark.parametrize(("extra", "names"), [
+    (["--settings", '{"starts": 2}'], ["--settings", "--strategy"]),
+    (["--strategy", "auto", "--settings", "{oops"], ["--settings", "JSON"]),
+    (["--strategy", "auto", "--settings", "[1]"], ["--settings", "object"]),
+    (["--strategy", "simplex"], ["--strategy", "simplex", "auto"]),
+    (["--strategy", "auto", "--settings", '{"starts": 0}'], ["--settings", "starts"]),
+])  # fmt: skip
+def test_validate_strategy_options_refuse_bad_input_in_one_line(tmp_path, extra, names):
+    """``--strategy``/``--settings``: a bad combination, JSON or setting is one line naming
+    it, exit 2, before anything is simulated."""
+    res, _ = _run(["validate", "--quick", "--tire", str(MF61_TIR), "--out", str(tmp_path),
+                   *extra], REPO, 120)  # fmt: skip
+    lines = res.stderr.strip().splitlines()
+    assert res.returncode == 2 and len(lines) == 1, res.stderr
+    assert all(n in lines[0] for n in names), lines
+    assert not (tmp_path / "result.json").exists()

@@ -84,7 +84,7 @@ def test_an_unreachable_target_ends_on_the_bound_it_pushes_against():
     r = opt.result()
     assert r.best_x[0] == SPACE.ub[0]
     np.testing.assert_allclose(r.best_x[1:], target[1:], atol=1e-9 * 20)
-    assert opt.stop_reason in ("lsq:stalled", "max_generations")
+    assert opt.stop_reason in ("lsq:stalled", "lsq:xtol", "lsq:gtol", "max_generations")
 
 
 def test_json_round_trip_after_every_ask_and_every_tell_is_bit_identical():
@@ -200,3 +200,49 @@ def test_restarts_leave_a_local_minimum_and_resume_exactly():
     again = _run(make_optimizer("lsq", SPACE_1D, Objective.create([0.0]), more, seed),
                  f=two_wells, restore=True)  # fmt: skip
     assert again.result().to_dict() == multi.result().to_dict()
+
+
+def test_step_and_gradient_tolerances_end_a_converged_run():
+    """The step tolerance: on the reachable problem with the fitness criterion off, an
+    accepted step below ``xtol`` ends the run (with it off the same run goes on to the
+    stall). The gradient tolerance: two criteria of one variable with targets 0.3 and 0.6
+    (no zero residual; Σ r² is least at 0.45 with a merit of 2 · 0.15² · 100²) end by
+    ``lsq:gtol`` at that minimum."""
+    s = {"target_error": 0.0, "max_generations": 400}
+    ended = _run(make_optimizer("lsq", SPACE, _objective(), {**s, "xtol": 1e-3}, 0))
+    assert ended.stop_reason == "lsq:xtol", ended.stop_reason
+    off = _run(make_optimizer("lsq", SPACE, _objective(), {**s, "xtol": 0.0, "gtol": 0.0}, 0))
+    assert off.stop_reason in ("lsq:stalled", "max_generations")
+    assert off.result().generations > ended.result().generations
+    line = DesignSpace.from_bounds(["a"], [0.0], [1.0])
+    obj = Objective.create(targets=[0.3, 0.6], ranges=[1.0, 1.0])
+    opt = _run(make_optimizer("lsq", line, obj, {**s, "norm": "l2", "xtol": 0.0,
+                                                 "gtol": 1e-3}, 0),
+               f=lambda x: np.hstack([x, x]))  # fmt: skip
+    assert opt.stop_reason == "lsq:gtol", opt.stop_reason
+    assert abs(opt.centre()[0][0] - 0.45) < 1e-3  # (Err, the l1 sum, is flat on [0.3, 0.6])
+
+
+def test_the_progress_tolerance_ends_a_start_that_no_longer_gains():
+    """``ftol``: a start ends (``lsq:ftol``) once its centre's merit fell by less than the
+    fraction ``ftol`` over the last ``ftol_window`` accepted steps — checked on the recorded
+    merits. OMC = x with a target beyond the upper bound (the merit levels off at the
+    bound's residual); with ``restarts`` the next start follows and its record begins
+    afresh."""
+    target = np.array([1.4, 0.25, 17.0, 0.55])
+    s = {"target_error": 0.0, "max_generations": 400, "ftol": 0.01, "ftol_window": 2,
+         "xtol": 0.0, "gtol": 0.0}  # fmt: skip
+
+    def run(settings):
+        return _run(make_optimizer("lsq", SPACE, Objective.create(targets=target), settings, 1),
+                    f=lambda x: x)  # fmt: skip
+
+    opt = run(s)
+    assert opt.stop_reason == "lsq:ftol", opt.stop_reason
+    m = opt.merits
+    assert len(m) > 2 and m[-3] - m[-1] < 0.01 * m[-3]
+    assert all(m[i] - m[i + 2] >= 0.01 * m[i] for i in range(len(m) - 3))  # not earlier
+    assert opt.result().best_x[0] == SPACE.ub[0]
+    again = run({**s, "restarts": 1})
+    assert again.stop_reason == "lsq:ftol" and again.next_start == 2
+    assert again.result().evaluations > opt.result().evaluations

@@ -98,9 +98,10 @@ def test_beats_random_search_of_the_same_budget_on_most_seeds(strategy, extra, f
     """10-D, optimum shifted off the box centre; 100 generations (CMA-ES λ = 10: 1,000
     evaluations; DE NP = 100: 10,000); random search gets the same number of evaluations."""
     wins = 0
+    fixed = {**FIXED_BUDGET, **({"tolfun_rel": 0.0} if strategy == "cmaes" else {})}  # no stop
     for seed in range(10):
         shift = np.random.default_rng(1000 + seed).uniform(-2, 2, D)
-        opt = run(make_optimizer(strategy, BOX, settings={**extra, **FIXED_BUDGET}, seed=seed),
+        opt = run(make_optimizer(strategy, BOX, settings={**extra, **fixed}, seed=seed),
                   lambda x, s=shift: f(x, s))  # fmt: skip
         r = opt.result()
         assert r.stop_reason == "max_generations" and r.generations == 100
@@ -320,14 +321,15 @@ def test_each_stop_criterion_fires_and_is_reported(strategy, extra):
     assert r.stop_reason == "fitness" and r.best_error < 20.0
     assert all(h.best_error >= 20.0 for h in r.history[:-1]), "fires at the first crossing"
 
-    flat = run(make({"derivative_window": 3}), lambda x: np.full(x.shape[0], 5.0))
+    flat = run(make({"derivative_window": 3, "derivative_tol": 0.05}),
+               lambda x: np.full(x.shape[0], 5.0))  # fmt: skip
     assert flat.result().stop_reason == "derivative" and flat.result().generations == 4
 
     def slow(x):  # improves by 0.01 per generation < derivative_tol 0.05 over 4 generations
         slow.g = getattr(slow, "g", 0) + 1
         return np.full(x.shape[0], 100.0 - 0.01 * slow.g)
 
-    assert run(make({}), slow).result().stop_reason == "derivative"
+    assert run(make({"derivative_tol": 0.05}), slow).result().stop_reason == "derivative"
 
     gens = run(make({**FIXED_BUDGET, "max_generations": 7}), lambda x: ((x - TARGET) ** 2).sum(1))
     assert gens.result().stop_reason == "max_generations" and gens.result().generations == 7
@@ -346,10 +348,35 @@ def test_each_stop_criterion_fires_and_is_reported(strategy, extra):
 
 def test_cmaes_reports_its_own_degeneracy_stop():
     # stop criteria off: the sphere converges until pycma's step size vanishes (tolx)
-    opt = run(CMAESOptimizer(SPACE, settings={**FIXED_BUDGET, "max_generations": 3000}),
+    opt = run(CMAESOptimizer(SPACE, settings={**FIXED_BUDGET, "max_generations": 3000,
+                                              "tolx": 1e-11, "tolfun_rel": 0.0}),
               lambda x: (((x - TARGET) / (SPACE.ub - SPACE.lb)) ** 2).sum(1))  # fmt: skip
     r = opt.result()
     assert r.stop_reason.startswith("cma:tol") and r.generations < 3000 and r.best_error < 1e-15
+
+
+def test_cmaes_stops_on_its_own_stagnation_rule_not_the_ga_s_derivative_one():
+    """CMA-ES's defaults: the GA's derivative criterion is off, so a run that improves slowly
+    (0.01 % per generation, below the GA's 0.05 % over 4 generations) goes on; a flat error
+    stops by ``cma:tolfun`` once the history window 10 + ⌈30 d/λ⌉ has passed."""
+    from ga.cmaes import CMAESSettings
+
+    s = CMAESSettings()
+    assert s.derivative_tol == 0.0
+    lam = 4 + int(3 * math.log(SPACE.dim))
+    window = 10 + math.ceil(30 * SPACE.dim / lam)
+    assert s.history_window(SPACE.dim) == window
+
+    def slow(x):
+        slow.g = getattr(slow, "g", 0) + 1
+        return np.full(x.shape[0], 100.0 - 0.01 * slow.g)
+
+    r = run(CMAESOptimizer(SPACE, settings={"max_generations": 60}, seed=0), slow).result()
+    # 0.25 over the window is more than 1e-3 · 100: no stagnation
+    assert r.stop_reason == "max_generations" and r.generations == 60
+    flat = run(CMAESOptimizer(SPACE, settings={"max_generations": 500}, seed=0),
+               lambda x: np.full(x.shape[0], 5.0)).result()  # fmt: skip
+    assert flat.stop_reason == "cma:tolfun" and flat.generations == window + 1
 
 
 # ---------------------------------------------------------------------------- bad input

@@ -355,3 +355,44 @@ def test_idle_passes_read_the_version_only_and_still_see_every_change(service):
         assert cancel_job(s, s.get(Job, job_id))
     coord.run_once()
     assert _job(db, job_id).status == JobStatus.CANCELLED
+
+
+AUTO_SPEC = {**SPEC, "optimizer": {"strategy": "auto", "settings": {
+    "init_samples": 8, "global_generations": 2, "handover_tol": 0.0,
+    "global_settings": {"popsize": 6}, "starts": 2, "max_generations": 9,
+    "target_error": 0.0}}}  # fmt: skip
+
+
+def _stored_generations(db, job_id) -> list[Generation]:
+    with db.transaction() as s:
+        return list(s.scalars(select(Generation).where(Generation.job_id == job_id)
+                              .order_by(Generation.number)))  # fmt: skip
+
+
+@pytest.mark.parametrize("take_over_at", [2, 5])  # stored generations: global / local phase
+def test_an_auto_job_taken_over_in_either_phase_ends_as_the_library_run(
+    service, executor, take_over_at
+):
+    """``auto`` through the service: the library run's result; every generation row names
+    the phase that asked it (start, global, local) and the least-squares start; a second
+    coordinator taking over in the global or the local phase restores the composite from
+    the database and ends with the same result."""
+    db, settings = service
+    ref = library_run(AUTO_SPEC)
+    job_id = _submit(db, settings, AUTO_SPEC)
+    first = Coordinator(db, executor, settings)
+    first.start()
+    for _ in range(5000):
+        first.run_once()
+        if len(_stored_generations(db, job_id)) >= take_over_at + 1:
+            break
+        executor.wait(0.02)
+    first.release()
+    assert _job(db, job_id).status == JobStatus.RUNNING
+    assert Coordinator(db, executor, settings).run_until_finished(job_id) == JobStatus.COMPLETED
+    _assert_same_result(_job(db, job_id).result, ref)
+    gens = _stored_generations(db, job_id)
+    phases = [(g.phase, g.lsq_start) for g in gens]
+    assert phases == [(h.phase, h.start) for h in ref[0].history]
+    assert phases[:3] == [("start", None), ("global", None), ("global", None)]
+    assert all(p == "local" and k in (0, 1) for p, k in phases[3:])

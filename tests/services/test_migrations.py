@@ -29,7 +29,7 @@ from services.db.migrate import (
 from services.db.models import Base
 
 BACKENDS = ["sqlite", "postgresql"]
-HEAD = "0002"
+HEAD = "0003"
 APP_TABLES = set(Base.metadata.tables)
 
 
@@ -64,7 +64,7 @@ def _app_tables(engine: Engine) -> set[str]:
     return set(inspect(engine).get_table_names()) - {"alembic_version"}
 
 
-def test_single_head_is_0002() -> None:
+def test_single_head_is_0003() -> None:
     script = ScriptDirectory.from_config(alembic_config("sqlite://"))
     assert script.get_heads() == [HEAD]
     assert migrate.MIGRATIONS_DIR.joinpath("env.py").is_file()

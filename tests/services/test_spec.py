@@ -140,7 +140,7 @@ def test_cost_cap(monkeypatch):
     get_settings.cache_clear()
     monkeypatch.setenv("TIREOPT_MAX_JOB_COST", "1000")
     try:
-        msg = _message(_spec(optimizer={"settings": {"pop0": 20, "pop_min": 10,
+        msg = _message(_spec(optimizer={"strategy": "ga", "settings": {"pop0": 20, "pop_min": 10,
                                                      "max_generations": 30}}))  # fmt: skip
     finally:
         get_settings.cache_clear()
@@ -154,7 +154,7 @@ def test_surrogate_doe_counts_against_the_cost_cap(monkeypatch):
     get_settings.cache_clear()
     monkeypatch.setenv("TIREOPT_MAX_JOB_COST", "1000")
     try:
-        opt = {"settings": {"pop0": 20, "pop_min": 10, "max_generations": 20}}
+        opt = {"strategy": "ga", "settings": {"pop0": 20, "pop_min": 10, "max_generations": 20}}
         JobSpec.model_validate(_spec(optimizer=opt))  # 800: fits
         msg = _message(_spec(optimizer={**opt, "surrogate": {"doe_size": 128}}))
     finally:

@@ -102,6 +102,7 @@ def test_submit_a_job_through_the_form_and_watch_it_converge(page, server, keys,
     cat = {c["name"]: c for c in alice_http.get("/v1/catalog/cvs").json()}
     first_lb = float(page.input_value("#dv-rows tr:nth-child(1) .dv-lb"))
     assert first_lb == cat["ky_nom"]["default_bounds"][0]
+    page.select_option("select[name=strategy]", "ga")  # the default is auto: the GA's fields
     for name, value in (("pop0", 12), ("pop_min", 8), ("max_generations", GENERATIONS),
                         ("target_error", 0), ("derivative_tol", 0)):  # fmt: skip
         page.fill(f"[data-loc='optimizer.settings.{name}']", str(value))

@@ -28,6 +28,9 @@ class GenerationOut:
         number (int):
         size (int):
         status (str):
+        lsq_start (int | None | Unset): Local phase: the least-squares start (0 = the best earlier design)
+        phase (None | str | Unset): Composite strategies (auto, ga+lsq): the phase that asked the generation: start
+            (Sobol' sample), global (CMA-ES or the GA) or local (least squares)
         surrogate (GenerationOutSurrogateType0 | None | Unset): Surrogate-assisted jobs: the generation's phase (doe,
             partial, check, fallback, real), its mode once told (surrogate or fallback), Kendall τ, designs simulated in
             full/partially and only modelled, and the re-simulated rows' indices
@@ -41,6 +44,8 @@ class GenerationOut:
     number: int
     size: int
     status: str
+    lsq_start: int | None | Unset = UNSET
+    phase: None | str | Unset = UNSET
     surrogate: GenerationOutSurrogateType0 | None | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
@@ -70,6 +75,18 @@ class GenerationOut:
 
         status = self.status
 
+        lsq_start: int | None | Unset
+        if isinstance(self.lsq_start, Unset):
+            lsq_start = UNSET
+        else:
+            lsq_start = self.lsq_start
+
+        phase: None | str | Unset
+        if isinstance(self.phase, Unset):
+            phase = UNSET
+        else:
+            phase = self.phase
+
         surrogate: dict[str, Any] | None | Unset
         if isinstance(self.surrogate, Unset):
             surrogate = UNSET
@@ -92,6 +109,10 @@ class GenerationOut:
                 "status": status,
             }
         )
+        if lsq_start is not UNSET:
+            field_dict["lsq_start"] = lsq_start
+        if phase is not UNSET:
+            field_dict["phase"] = phase
         if surrogate is not UNSET:
             field_dict["surrogate"] = surrogate
 
@@ -147,6 +168,24 @@ class GenerationOut:
 
         status = d.pop("status")
 
+        def _parse_lsq_start(data: object) -> int | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(int | None | Unset, data)
+
+        lsq_start = _parse_lsq_start(d.pop("lsq_start", UNSET))
+
+        def _parse_phase(data: object) -> None | str | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(None | str | Unset, data)
+
+        phase = _parse_phase(d.pop("phase", UNSET))
+
         def _parse_surrogate(data: object) -> GenerationOutSurrogateType0 | None | Unset:
             if data is None:
                 return data
@@ -173,6 +212,8 @@ class GenerationOut:
             number=number,
             size=size,
             status=status,
+            lsq_start=lsq_start,
+            phase=phase,
             surrogate=surrogate,
         )
 

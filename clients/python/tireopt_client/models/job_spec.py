@@ -37,9 +37,12 @@ class JobSpec:
             kind (JobSpecKind | Unset):  Default: JobSpecKind.OPTIMIZE.
             maneuvers (list[ManeuverRef] | Unset):
             name (None | str | Unset):
-            optimizer (OptimizerSpec | Unset): ``strategy`` (ga | cmaes | de | lsq) and its settings (GA names as in
-                ``ga.settings``);
-                ``surrogate`` switches on the meta-model-assisted loop (:class:`SurrogateSpec`): with a
+            optimizer (OptimizerSpec | Unset): ``strategy`` and its settings (:mod:`ga.factory`; GA names as in
+                ``ga.settings``):
+                ``auto`` (the default: a global phase handing over to multi-start least squares,
+                :mod:`ga.auto`, ADR 0019), ``ga+lsq`` (the method's GA, then least squares), ``ga`` (the
+                method's GA alone), ``cmaes``, ``de``, ``lsq``. ``surrogate`` switches on the
+                meta-model-assisted loop (:class:`SurrogateSpec`) of a single strategy: with a
                 population strategy the meta-model ranks each generation, with ``lsq`` it supplies the
                 Jacobian rows of the criteria it is trusted with (the DoE then starts the run).
             seed (int | Unset):  Default: 0.

@@ -18,19 +18,22 @@ T = TypeVar("T", bound="OptimizerSpec")
 
 @_attrs_define
 class OptimizerSpec:
-    """``strategy`` (ga | cmaes | de | lsq) and its settings (GA names as in ``ga.settings``);
-    ``surrogate`` switches on the meta-model-assisted loop (:class:`SurrogateSpec`): with a
+    """``strategy`` and its settings (:mod:`ga.factory`; GA names as in ``ga.settings``):
+    ``auto`` (the default: a global phase handing over to multi-start least squares,
+    :mod:`ga.auto`, ADR 0019), ``ga+lsq`` (the method's GA, then least squares), ``ga`` (the
+    method's GA alone), ``cmaes``, ``de``, ``lsq``. ``surrogate`` switches on the
+    meta-model-assisted loop (:class:`SurrogateSpec`) of a single strategy: with a
     population strategy the meta-model ranks each generation, with ``lsq`` it supplies the
     Jacobian rows of the criteria it is trusted with (the DoE then starts the run).
 
         Attributes:
             settings (OptimizerSpecSettings | Unset):
-            strategy (OptimizerSpecStrategy | Unset):  Default: OptimizerSpecStrategy.GA.
+            strategy (OptimizerSpecStrategy | Unset):  Default: OptimizerSpecStrategy.AUTO.
             surrogate (None | SurrogateSpec | Unset):
     """
 
     settings: OptimizerSpecSettings | Unset = UNSET
-    strategy: OptimizerSpecStrategy | Unset = OptimizerSpecStrategy.GA
+    strategy: OptimizerSpecStrategy | Unset = OptimizerSpecStrategy.AUTO
     surrogate: None | SurrogateSpec | Unset = UNSET
 
     def to_dict(self) -> dict[str, Any]:

@@ -2,9 +2,11 @@ from enum import StrEnum
 
 
 class OptimizerSpecStrategy(StrEnum):
+    AUTO = "auto"
     CMAES = "cmaes"
     DE = "de"
     GA = "ga"
+    GALSQ = "ga+lsq"
     LSQ = "lsq"
 
     def __str__(self) -> str:
