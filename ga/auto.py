@@ -35,12 +35,10 @@ either phase.
 
 from __future__ import annotations
 
-import warnings
 from typing import Any, ClassVar, Literal, Self
 
 import numpy as np
 from pydantic import Field, model_validator
-from scipy.stats import qmc
 
 from ga.base import (
     DesignSpace,
@@ -190,7 +188,6 @@ class AutoOptimizer(Optimizer):
         self._setup(space, objective, settings, seed)
         self.phase: Phase = "start" if self.settings.global_strategy == "cmaes" else "global"
         self.inner: Optimizer | None = None  #: the global or the local optimizer
-        self.global_best: list[float] = []  #: best error after each global generation
         self.handover: dict | None = None  #: generation, reason and starts of the hand-over
         self.archive_u = np.zeros((0, space.dim))  #: best finite designs so far (u), best first
         self.archive_o: np.ndarray | None = None  #: their OMC
@@ -232,7 +229,9 @@ class AutoOptimizer(Optimizer):
 
     def _hand_over_reason(self) -> str | None:
         """Why the global phase ends after its last told generation, or None."""
-        s, b = self.settings, self.global_best
+        s = self.settings
+        # best error after each global generation, the one just told included
+        b = [h.best_error for h in self.history if h.phase == "global"] + [self.best_error]
         if self.inner.done:
             return f"global:{self.inner.stop_reason}"
         if len(b) >= s.global_generations:
@@ -260,10 +259,9 @@ class AutoOptimizer(Optimizer):
             raise RuntimeError(f"ask: the run has stopped ({self.stop_reason})")
         if self._pending is None:
             if self.phase == "start":
-                with warnings.catch_warnings():  # balance of 2^m points: irrelevant here
-                    warnings.simplefilter("ignore", UserWarning)
-                    u = qmc.Sobol(self.space.dim, scramble=True, seed=self.seed).random(
-                        self.settings.init_samples)  # fmt: skip
+                from ga.least_squares import sobol_start
+
+                u = sobol_start(self.space.dim, self.settings.init_samples, self.seed)
                 self._pending = self.space.from_unit(u)
             else:
                 self._pending = self.inner.ask()
@@ -282,8 +280,6 @@ class AutoOptimizer(Optimizer):
                              "local phase works on the residuals)")  # fmt: skip
         x, n = self._pending, self._pending.shape[0]
         err, self.objective, told = self._told_results(self.objective, fitness, omc, n)
-        if self.objective.ranges is None:  # told errors of the caller: measure them here too
-            self.objective = self.objective.with_ranges_from(told)
         self._keep_best(x, err, told)
         self._remember(x, told, err)
         phase, start = self.asking()
@@ -294,7 +290,6 @@ class AutoOptimizer(Optimizer):
                 self.phase, self.inner = "global", self._global_optimizer(self.best_x)
         elif phase == "global":
             self.inner.tell(fitness=err, omc=told)
-            self.global_best.append(self.best_error)
             reason = self._hand_over_reason()
             if reason is not None:
                 self._local_optimizer(reason)
@@ -333,7 +328,6 @@ class AutoOptimizer(Optimizer):
             "phase": self.phase,
             "inner": None if self.inner is None else {"strategy": self.inner.strategy,
                                                       **self.inner.state()},
-            "global_best": list(self.global_best),
             "handover": self.handover,
             "archive_u": json_floats(self.archive_u),
             "archive_o": json_floats(self.archive_o),
@@ -350,7 +344,6 @@ class AutoOptimizer(Optimizer):
         opt = cls._restored(state, cls.settings_type)
         opt.phase = state["phase"]
         opt.inner = None if state["inner"] is None else optimizer_from_json(state["inner"])
-        opt.global_best = [float(v) for v in state["global_best"]]
         opt.handover = state["handover"]
         opt.archive_u = unjson_floats(state["archive_u"]).reshape(-1, opt.space.dim)
         opt.archive_o = unjson_floats(state["archive_o"])

@@ -426,7 +426,8 @@ class Optimizer(ABC):
         """Errors (n,), objective (ranges measured on the first call) and OMC (n, k) of a tell.
 
         With ``omc`` only, the errors are the objective's; with ``fitness`` they are the
-        caller's. NaN/inf errors become :data:`FAILED_ERROR`. Shapes are checked against the
+        caller's. An objective without ranges measures them on the first told ``omc`` either
+        way. NaN/inf errors become :data:`FAILED_ERROR`. Shapes are checked against the
         ``n`` asked designs.
         """
         if fitness is None and omc is None:
@@ -434,11 +435,11 @@ class Optimizer(ABC):
         told_omc = None if omc is None else np.atleast_2d(np.asarray(omc, dtype=float))
         if told_omc is not None and told_omc.shape[0] != n:
             raise ValueError(f"tell: expected {n} OMC rows, got {told_omc.shape[0]}")
+        if objective is not None and objective.ranges is None and told_omc is not None:
+            objective = objective.with_ranges_from(told_omc)
         if fitness is None:
             if objective is None:
                 raise ValueError("tell(omc=...): the optimizer has no objective")
-            if objective.ranges is None:
-                objective = objective.with_ranges_from(told_omc)
             err = objective.error(told_omc)
         else:  # the caller's own errors rank; omc (if given) is only recorded
             err = np.asarray(fitness, dtype=float).reshape(-1)

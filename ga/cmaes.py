@@ -69,11 +69,6 @@ class CMAESSettings(StopSettings):
         "this (in u, the share of the box)",
     )  # fmt: skip
 
-    def history_window(self, dim: int) -> int:
-        """Generations of the stagnation rule: pycma's ``tolfunhist`` window 10 + ⌈30 d/λ⌉."""
-        lam = self.popsize or 4 + int(3 * math.log(dim))
-        return 10 + math.ceil(30 * dim / lam)
-
 
 class _Randn:
     """pycma's ``randn(lam, N)`` from a private generator (numpy's global state untouched)."""
@@ -220,9 +215,9 @@ class CMAESOptimizer(Optimizer):
 
     def _stagnation(self) -> str | None:
         """``"cma:tolfun"`` when the best error improved by less than ``tolfun_rel`` (relative)
-        over the history window (:meth:`CMAESSettings.history_window`)."""
+        over the history window (:attr:`history_window`)."""
         tol = self.settings.tolfun_rel
-        w = self.settings.history_window(self.space.dim)
+        w = self.history_window
         if tol <= 0 or len(self.history) <= w:
             return None
         before = self.history[-1 - w].best_error
@@ -231,6 +226,11 @@ class CMAESOptimizer(Optimizer):
     # ------------------------------------------------------------------ results
     def result(self) -> OptimizationResult:
         return self._best_result(self.best_x, self.best_error, self.best_omc)
+
+    @property
+    def history_window(self) -> int:
+        """Generations of the stagnation rule: pycma's ``tolfunhist`` window 10 + ⌈30 d/λ⌉."""
+        return 10 + math.ceil(30 * self.space.dim / self.settings.popsize)
 
     @property
     def sigma(self) -> float:

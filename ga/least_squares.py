@@ -72,6 +72,14 @@ LAMBDA_MAX = 1e12
 Phase = Literal["init", "jacobian", "step"]
 
 
+def sobol_start(dim: int, n: int, seed: int) -> np.ndarray:
+    """``n`` scrambled Sobol' points in [0, 1]^dim (seeded): the start sample of ``lsq`` and
+    ``auto`` (``n`` need not be a power of 2: the balance of 2^m points is irrelevant here)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        return qmc.Sobol(dim, scramble=True, seed=seed).random(n)
+
+
 class LSQSettings(StopSettings):
     """Validated settings of the least-squares strategy; unknown names are an error."""
 
@@ -176,10 +184,7 @@ class LeastSquaresOptimizer(Optimizer):
     def _design_batch(self) -> tuple[np.ndarray, np.ndarray | None]:
         d = self.space.dim
         if self.phase == "init":
-            with warnings.catch_warnings():  # balance of 2^m points: irrelevant for a start
-                warnings.simplefilter("ignore", UserWarning)
-                u = qmc.Sobol(d, scramble=True, seed=self.seed).random(self.settings.init_samples)
-            return u, None
+            return sobol_start(d, self.settings.init_samples, self.seed), None
         if self.phase == "jacobian":
             h = np.where(self.u_c + self.settings.fd_step <= 1.0, self.settings.fd_step,
                          -self.settings.fd_step)  # fmt: skip
@@ -219,8 +224,6 @@ class LeastSquaresOptimizer(Optimizer):
                              "on the residuals)")  # fmt: skip
         n = self._pending.shape[0]
         err, self.objective, told = self._told_results(self.objective, fitness, omc, n)
-        if self.objective.ranges is None:  # told errors of the caller: measure them here too
-            self.objective = self.objective.with_ranges_from(told)
         self._keep_best(self.space.from_unit(self._pending), err, told)
         r = self.residuals(told)
         ss = self._merit(r)

@@ -365,7 +365,7 @@ def test_cmaes_stops_on_its_own_stagnation_rule_not_the_ga_s_derivative_one():
     assert s.derivative_tol == 0.0
     lam = 4 + int(3 * math.log(SPACE.dim))
     window = 10 + math.ceil(30 * SPACE.dim / lam)
-    assert s.history_window(SPACE.dim) == window
+    assert CMAESOptimizer(SPACE).history_window == window
 
     def slow(x):
         slow.g = getattr(slow, "g", 0) + 1
