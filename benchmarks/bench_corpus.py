@@ -10,10 +10,10 @@ generation 0, the simulations and the wall time. Tuning and held-out tires are r
 apart. Writes ``docs/corpus-validation.md`` and ``benchmarks/corpus_results.json``.
 
 Run: ``.venv/bin/python benchmarks/bench_corpus.py [--out DIR] [--resume] [--only ID ...]
-[--part tuning|held-out] [--strategy S [--settings JSON]] [--json FILE]`` (``--resume``
-reuses the ``result.json`` of cases already run in ``DIR``; a variant — a part, a strategy
-— writes its rows to ``--json`` and leaves the docs alone). About 1–2 min per
-case on 2 cores; 18 cases.
+[--part tuning|held-out] [--strategy S [--settings JSON]] [--cvs CVS] [--json FILE]``
+(``--resume`` reuses the ``result.json`` of cases already run in ``DIR``; a variant — a
+part, a strategy, a design set — writes its rows to ``--json`` and leaves the docs alone).
+About 1–2 min per case on 2 cores; 18 cases.
 """
 
 from __future__ import annotations
@@ -193,8 +193,8 @@ def render(rows: list[dict], split: dict) -> str:
         f"seed {split['seed']}). *Dev. in resolutions*: |OMC − target| / resolution",
         "(`sim.omc.resolution`), a figure that does not depend on the first generation.",
         "*Curve NRMS*: the largest of Fy(α), Fx(κ) at FNOMIN and 0.5 FNOMIN (Mz in brackets).",
-        "*Design-set floor*: Err of the real tire's own values of the 21 design CVs on the generic",
-        "base (not clipped: a true CV outside the box counts as it is), with the job's",
+        "*Design-set floor*: Err of the real tire's own values of the job's design CVs on the",
+        "generic base (not clipped: a true CV outside the box counts as it is), with the job's",
         "ranges and weights. Below the found Err: the search missed a point the design set has.",
         "*Gen-0 complete*: designs of the first generation with every criterion (the others are",
         "unrealisable CV combinations or lack a criterion, e.g. no yaw-rate overshoot).",
@@ -226,13 +226,15 @@ def main() -> None:
     ap.add_argument("--part", choices=("tuning", "held-out"), help="only this part's cases")
     ap.add_argument("--strategy", help="validate --strategy (default: the validation's)")
     ap.add_argument("--settings", help="validate --settings (JSON, with --strategy)")
+    ap.add_argument("--cvs", help="validate --cvs (the design CVs; '+a,b' adds to the default)")
     ap.add_argument("--json", type=Path, help="write the rows here (a variant: docs untouched)")
     args = ap.parse_args()
     split = json.loads((ROOT / "corpus" / "split.json").read_text(encoding="utf-8"))
     todo = [c for c in cases(split) if (args.only is None or c["case"] in args.only)
             and (args.part is None or c["part"] == args.part)]  # fmt: skip
     optimizer = (["--strategy", args.strategy] if args.strategy else []) + (
-        ["--settings", args.settings] if args.settings else [])  # fmt: skip
+        ["--settings", args.settings] if args.settings else []) + (
+        ["--cvs", args.cvs] if args.cvs else [])  # fmt: skip
     rows = []
     for c in todo:
         row = run_case(c, args.out, args.resume, optimizer)

@@ -3,11 +3,11 @@
 
 The case is ``tireopt validate --quick``'s: the MF 6.1 sample tire simulated once through the
 five validation maneuvers gives the targets (32 OMC, weights 1/n_g per maneuver), the design
-starts from the generic base and varies :data:`analysis.validation.case.QUICK_CVS` (21 CVs,
-default bounds). One GP per OMC is trained on a Sobol' DoE (``--n-doe``, 5-fold
-cross-validated, default gate), and every run uses the DoE's ranges for ``Err``, so the
-figures are comparable with each other (not with ``validate --quick``'s own, whose ranges come
-from its 24-design first generation).
+starts from the generic base and varies :data:`analysis.validation.case.QUICK_CVS` (21 CVs
+when measured; 29 since ADR 0020; default bounds). One GP per OMC is trained on a Sobol'
+DoE (``--n-doe``, 5-fold cross-validated, default gate), and every run uses the DoE's
+ranges for ``Err``, so the figures are comparable with each other (not with ``validate
+--quick``'s own, whose ranges come from its 24-design first generation).
 
 Runs (same targets, ranges, bounds, seed):
 

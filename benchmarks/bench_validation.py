@@ -7,8 +7,8 @@ For every tire (``--tire``, default the MF 6.1 sample tire) and configuration, t
 command ``tireopt validate --tire T --out DIR`` in a subprocess: the real tire simulated
 through the five validation maneuvers (ramp steer, single sine, step steer, swept sine,
 straight braking), its OMC made the targets, CMA-ES from the generic base tire over the
-21 CVs of :data:`analysis.validation.case.FULL_CVS` (``--quick``: the reduced case, passed
-through), the report built and written. Configurations:
+CVs of :data:`analysis.validation.case.FULL_CVS` (21 when measured; 29 since ADR 0020;
+``--quick``: the reduced case, passed through), the report built and written. Configurations:
 
 * ``local`` — the embedded default: SQLite file in DIR and the local process pool
   (``--workers 2`` and ``TIREOPT_WORKERS=2``; every other ``TIREOPT_*`` variable of the

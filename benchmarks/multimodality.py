@@ -15,10 +15,11 @@ Problems
     :class:`analysis.curve_fit_problem.CurveFitProblem` (12 CVs, 20 curve criteria, known
     zero), ranges over 120 Sobol' designs (the race's), ``fd_step`` 1e-2 (lsq's default).
 ``validation``
-    ``tireopt validate --quick``'s case for ``--tire`` on the default car: 21 CVs in the
-    corpus-fitted default bounds scaled to the tire, the generic base, the real tire's OMC as
-    targets (weights 1/n_g per maneuver), ranges over a 24-design Sobol' sample (seed 0, as
-    ``validate --quick`` measures them), ``fd_step`` 3e-3 (``auto``'s default).
+    ``tireopt validate --quick``'s case for ``--tire`` on the default car: its CVs (21 when
+    measured below; 29 since ADR 0020) in the corpus-fitted default bounds scaled to the
+    tire, the generic base, the real tire's OMC as targets (weights 1/n_g per maneuver), ranges
+    over a 24-design Sobol' sample (seed 0, as ``validate --quick`` measures them), ``fd_step``
+    3e-3 (``auto``'s default).
 
 Printed: per start the end error, generations and simulations; the share of starts below
 the target; the distinct local minima above it (their errors and how many starts end in

@@ -51,12 +51,20 @@ VALIDATION_MANEUVERS: tuple[str, ...] = (
 #: Design CVs of the full validation: lateral (stiffness, friction, peak slip, limit force,
 #: their load dependence, camber), longitudinal (braking), offsets, relaxation, and the
 #: κ-induced side force (value, camber, load, slip shape, slip-angle decay: ADR 0009).
+#: The last eight were added where the corpus's floors needed them (issue 22, ADR 0020):
+#: the load change of the Fy offset and peak asymmetry and camber's vertical-shift share
+#: (PHY2, PVY2, PVY3: the MF terms that set the Chrono van tire's, the KT tire's and the MF
+#: 6.1 sample's floors), and the five catalogue CVs a greedy selection on the tuning part's
+#: design-set floors chose first (``benchmarks/corpus_floor.py --select``).
 FULL_CVS: tuple[str, ...] = (
     "ky_nom", "mu_y_nom", "alpha_peak_norm", "fy_limit_ratio_nom", "ky_load_ratio",
     "mu_y_load_ratio", "alpha_peak_load_ratio", "kx_nom", "mu_x_nom", "kappa_peak_norm",
     "mu_x_load_ratio", "sigma_y_nom", "sigma_y_load_ratio", "camber_stiffness_nom",
     "ky_camber_change", "fy_offset_nom", "fy_kappa_induced", "fy_kappa_induced_camber",
     "fy_kappa_induced_load", "kappa_induced_slip_ratio", "kappa_induced_alpha_ratio",
+    "fy_offset_load", "fy_peak_asym_load", "trail_nom", "fx_peak_asym_nom",
+    "mz_fx_lever_nom", "camber_stiffness_load_ratio", "camber_mz_stiffness",
+    "camber_thrust_peak_share",
 )  # fmt: skip
 
 #: Design CVs of ``--quick``: the full set. Fewer leave a floor (the eight of

@@ -15,7 +15,7 @@ QuickOption = Annotated[
     bool,
     typer.Option(
         "--quick",
-        help="The same 21 CVs by the default strategy auto with a short budget (its Sobol' "
+        help="The same 29 CVs by the default strategy auto with a short budget (its Sobol' "
         "start handing over to least squares, ADR 0019): about a tenth of the full run's "
         "simulations.",
     ),
@@ -32,6 +32,38 @@ SettingsOption = Annotated[
     str | None,
     typer.Option("--settings", help="Optimizer settings as a JSON object (with --strategy)."),
 ]
+CvsOption = Annotated[
+    str | None,
+    typer.Option(
+        "--cvs",
+        help="Design CVs, comma-separated (catalogue names: `tireopt tire cvs`); '+a,b' adds "
+        "them to the validation's design set. Default: the validation's 29.",
+    ),
+]
+
+
+def _cvs_option(cvs: str | None) -> tuple[str, ...] | None:
+    """The design CVs of ``--cvs`` (None: the validation's); a one-line error naming the CV."""
+    from analysis.validation.case import FULL_CVS
+    from sim.tire.cv_catalogue import validate_cv_selection
+
+    if cvs is None:
+        return None
+    text = cvs.strip()
+    add = text.startswith("+")
+    names = [n.strip() for n in text.lstrip("+").split(",") if n.strip()]
+    if not names:
+        fail("--cvs: no CV named")
+    if add:
+        again = [n for n in names if n in FULL_CVS]
+        if again:
+            fail(f"--cvs: {', '.join(again)} is already in the validation's design set")
+    chosen = (*FULL_CVS, *names) if add else tuple(names)
+    try:
+        validate_cv_selection(chosen)
+    except ValueError as exc:
+        fail(f"--cvs: {exc.args[0] if exc.args else exc}")
+    return chosen
 
 
 def _optimizer_option(strategy: str | None, settings: str | None, quick: bool) -> dict | None:
@@ -178,6 +210,7 @@ def validate_command(
     quick: QuickOption = False,
     strategy: StrategyOption = None,
     settings: SettingsOption = None,
+    cvs: CvsOption = None,
     seed: Annotated[int, typer.Option(help="Seed of the optimizer.")] = 0,
     database_url: Annotated[
         str | None, typer.Option("--database-url", help="Default: sqlite file in --out.")
@@ -214,10 +247,12 @@ def validate_command(
     car = _vehicle_dict(vehicle)
     optimizer = _optimizer_option(strategy, settings, quick)
     try:
+        design = _cvs_option(cvs)
         name = f"validation of {tire.name}" + (" (quick)" if quick else "")
         sur = {"model": "gp", "doe_size": doe_size} if surrogate else None
         data, crit = validation_spec(real_text, base_text, car, quick=quick, seed=seed,
-                                     name=name, surrogate=sur, optimizer=optimizer)  # fmt: skip
+                                     name=name, surrogate=sur, optimizer=optimizer,
+                                     cvs=design)  # fmt: skip
     except ValueError as exc:
         fail(f"--tire {tire}: {exc}")
     spec = _spec(data)

@@ -604,6 +604,21 @@ CATALOGUE: tuple[CharacteristicValue, ...] = (
         phys=(-1e6, 1e6),
         mf=("QDZ8",),
     ),
+    _cv(
+        "camber_thrust_peak_share",
+        "S_Vyγ/(K_yγ γ)",
+        "-",
+        "camber",
+        "Share of the camber thrust that is a vertical shift of the Fy curve at FNOMIN: it "
+        "stays at the friction limit, the rest (a horizontal shift) fades with slip; to first "
+        "order the camber change of the Fy peak over the camber change of Fy(alpha=0). Not "
+        "selected, the base's PVY3 is kept.",
+        0.0,
+        0.5,
+        display=_PCT,
+        phys=(-5.0, 5.0),
+        mf=("PVY3",),
+    ),
     # ------------------------------------------------------------------ vertical-load sensitivities
     _cv(
         "ky_load_ratio",
@@ -673,6 +688,34 @@ CATALOGUE: tuple[CharacteristicValue, ...] = (
         display=_PCT,
         phys=(-1.0, 1.0),
         mf=("PVX2",),
+    ),
+    _cv(
+        "fy_peak_asym_load",
+        "ΔF_y,max(F_z2) − ΔF_y,max",
+        "-",
+        "load",
+        "Load change of the Fy peak asymmetry: fy_peak_asym_nom's definition at 0.5 FNOMIN "
+        "minus its value at FNOMIN (load dependence of the vertical shift SVy; the outer and "
+        "inner wheels of a turn carry different loads). Not selected, the base's PVY2 is kept.",
+        -0.02,
+        0.02,
+        display=_PCT,
+        phys=(-1.0, 1.0),
+        mf=("PVY2",),
+    ),
+    _cv(
+        "fy_offset_load",
+        "F_y(α=0, F_z2)/F_z2 − F_y(α=0)/F_z",
+        "-",
+        "load",
+        "Load change of the zero-slip lateral force per unit load: Fy(alpha=0)/Fz at 0.5 "
+        "FNOMIN minus at FNOMIN (load dependence of the horizontal shift SHy: ply steer and "
+        "conicity that change with load). Not selected, the base's PHY2 is kept.",
+        -0.02,
+        0.02,
+        display=_PCT,
+        phys=(-1.0, 1.0),
+        mf=("PHY2",),
     ),
     _cv(
         "kappa_peak_load_ratio",

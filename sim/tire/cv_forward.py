@@ -51,6 +51,8 @@ def _fw_pure(p: Mapping[str, _F], ref: Ref, out: dict[str, _F], d: PureDirection
     out[cv["peak_ratio"]] = safe_div(c2["peak"], c0["peak"])
     if "pasym_load" in cv:
         out[cv["pasym_load"]] = c2["pasym"] - c0["pasym"]
+    if "offset_load" in cv:
+        out[cv["offset_load"]] = c2["offset"] / ref.F2 - c0["offset"] / ref.F0
 
 
 def gyk_coeffs(p: Mapping[str, _F], ref: Ref) -> tuple[_F, _F, _F, _F]:
@@ -95,6 +97,12 @@ def camber_stiffness(p: Mapping[str, _F], ref: Ref, F: _F, version: str) -> _F:
     return F * (p["PKY6"] + p["PKY7"] * dfz) * p["LKYC"]
 
 
+def camber_vertical_shift(p: Mapping[str, _F], ref: Ref, F: _F) -> _F:
+    """The vertical-shift part of the camber thrust per radian, S_Vyγ/γ [N/rad] at load F
+    (``F (PVY3 + PVY4 dfz) LKYC LMUY``, eqs. 4.E28 / MF 5.2's S_Vy; both versions)."""
+    return F * (p["PVY3"] + p["PVY4"] * ref.dfz(F)) * p["LKYC"] * p["LMUY"]
+
+
 def camber_mz_secant(batch: MFParameterBatch, ref: Ref) -> _F:
     """(Mz(gamma=+1 deg) - Mz(gamma=-1 deg)) / (2 deg) at alpha = kappa = 0, FNOMIN."""
     g = cat.GAMMA_MZ_STEP
@@ -110,6 +118,7 @@ def _fw_camber(
 ) -> None:
     k0 = camber_stiffness(p, ref, ref.F0, version)
     out["camber_stiffness_nom"] = np.abs(k0)
+    out["camber_thrust_peak_share"] = safe_div(camber_vertical_shift(p, ref, ref.F0), k0)
     out["camber_stiffness_load_ratio"] = safe_div(camber_stiffness(p, ref, ref.F2, version), k0)
     g = cat.GAMMA_REF
     out["mu_y_camber_change"] = (1 - p["PDY3"] * g**2) - 1.0

@@ -41,8 +41,14 @@ def _inv_camber(
     base_k = camber_stiffness(p, ref, ref.F0, version)
     k0 = np.where(base_k > 0, 1.0, -1.0) * t["camber_stiffness_nom"]
     k2 = k0 * t["camber_stiffness_load_ratio"]
+    share = t.get("camber_thrust_peak_share")  # None: PVY3 kept (COEFFICIENT_KEPT)
     new: dict[str, _F] = {}
-    if version == "5.2":
+    if share is not None:
+        feas.fail(active & ~(np.abs(p["LMUY"]) > 0), lambda i: (
+            "camber_thrust_peak_share needs LMUY != 0"))  # fmt: skip
+        # the vertical-shift part at FNOMIN: F0 (PVY3 + PVY4 dfz0) LKYC LMUY = share k0
+        v0 = share * k0 / (ref.F0 * p["LKYC"] * p["LMUY"])
+    if version == "5.2" and share is None:
         # LKYC (PHY3 Kya + F (PVY3 + PVY4 dfz) LMUY) = K at both loads: linear in PHY3, PVY4
         r0 = k0 / p["LKYC"] - ref.F0 * p["PVY3"] * p["LMUY"]
         r2 = k2 / p["LKYC"] - ref.F2 * p["PVY3"] * p["LMUY"]
@@ -51,10 +57,19 @@ def _inv_camber(
         det = a0 * c2 - a2 * c0
         new["PHY3"] = safe_div(r0 * c2 - r2 * c0, det)
         new["PVY4"] = safe_div(a0 * r2 - a2 * r0, det)
+    elif version == "5.2":
+        # K = LKYC (PHY3 Kya + F (PVY3 + PVY4 dfz) LMUY) at both loads, and the share at
+        # FNOMIN: PHY3 carries (1 - share) k0, then PVY3, PVY4 from the two loads
+        a0, a2 = kya(p, ref, ref.F0), kya(p, ref, ref.F2)
+        new["PHY3"] = safe_div((1 - share) * k0, p["LKYC"] * a0)
+        v2 = (k2 / p["LKYC"] - new["PHY3"] * a2) / (ref.F2 * p["LMUY"])
+        new["PVY3"], new["PVY4"] = two_load_linear(v0, v2, ref.dfz0, ref.dfz2)
     else:
         new["PKY6"], new["PKY7"] = two_load_linear(
             k0 / (ref.F0 * p["LKYC"]), k2 / (ref.F2 * p["LKYC"]), ref.dfz0, ref.dfz2
         )
+        if share is not None:
+            new["PVY3"] = v0 - p["PVY4"] * ref.dfz0
     g = cat.GAMMA_REF
     new["PDY3"] = -t["mu_y_camber_change"] / g**2
     s0 = np.sin(p["PKY4"] * np.arctan((ref.F0 / ref.fz0p) / p["PKY2"]))

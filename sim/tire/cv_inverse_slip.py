@@ -65,6 +65,7 @@ def _solve_pure(
     active: _F,
     what: str,
     c_ref: _F,
+    offset2: _F | None = None,
 ) -> SimpleNamespace:
     """Shape of a pure-slip curve (C, E at both loads and branches, SH, SV, D) from its CVs.
 
@@ -74,7 +75,9 @@ def _solve_pure(
     ``y(SH)``; the peak positions, and with them C and E, depend on SH only at
     third order). ``SH(Fz2) = SH(Fz0) + dSH`` and ``SV(Fz2) = sv2_a SV(Fz0) + sv2_c``
     follow from the inherited load coefficients, unless the peak asymmetry at the second
-    load ``pasym2`` is given: then ``SV(Fz2) = sign(K) pasym2 D(Fz2)`` as at FNOMIN.
+    load ``pasym2`` is given: then ``SV(Fz2) = sign(K) pasym2 D(Fz2)`` as at FNOMIN; with
+    the zero-slip force at the second load ``offset2``, ``SH(Fz2)`` is the shift that puts
+    it on the second load's curve (C, E and the peak slips there do not depend on it).
     """
     mu0, pasym = t[keys["mu"]], t[keys["pasym"]]
     asym = t[keys["asym"]]
@@ -168,9 +171,14 @@ def _solve_pure(
         f"{keys['peak_ratio']}={fmt(t[keys['peak_ratio']][i])} is not reachable at the second "
         f"load: it needs a {what} curvature E > 1 (or, with the asymmetry factor "
         f"{fmt(P3[i])}, no curvature gives that mean peak slip)"))  # fmt: skip
-    _ = SH2
-    return SimpleNamespace(C=C, E0=E0, P3=P3, E02=E02, SH=SH, SV=SV0, SV2=SV2, d0=d0, d2=d2,
-                           sig=sig)  # fmt: skip
+    if offset2 is not None:
+        v2 = sig * (offset2 - SV2) / d2
+        feas.fail(active & ~(np.abs(v2) < 1), lambda i: (
+            f"{keys['offset_load']}={fmt(t[keys['offset_load']][i])} gives a zero-slip force "
+            f"beyond the {what} peak at the second load"))  # fmt: skip
+        SH2 = inverse_rising_branch(v2 * d2, b2, C, d2, E02 * fp, E02 * fn)
+    return SimpleNamespace(C=C, E0=E0, P3=P3, E02=E02, SH=SH, SH2=SH2, SV=SV0, SV2=SV2, d0=d0,
+                           d2=d2, sig=sig)  # fmt: skip
 
 
 def _pky_two_loads(K0: _F, K2: _F, ref: Ref, P4: _F, LKY: _F) -> tuple[_F, _F, _F]:
@@ -223,7 +231,8 @@ def _inv_pure(
     ``sgnK`` is the sign of the slip stiffness to realise; ``stiffness(K0, K2)``
     gives the stiffness coefficients (PKY1/2, PKX1/2) for the slip stiffness at
     both loads and marks what it cannot realise. PD?1/2, PC?1, PE?1/2 with the
-    asymmetry coefficient, PH?1 and PV?1 (and PV?2 with ``pasym_load``) follow from
+    asymmetry coefficient, PH?1 and PV?1 (and PV?2 with ``pasym_load``, PH?2 with
+    ``offset_load``) follow from
     :func:`_solve_pure`.
     """
     ax, cv = d.ax, d.cvs
@@ -236,9 +245,14 @@ def _inv_pure(
     lv = p[f"LV{ax}"] * p[f"LMU{ax}"]
     dSH = p[f"PH{ax}2"] * (ref.dfz2 - ref.dfz0) * p[f"LH{ax}"]
     sv2_c = ref.F2 * p[f"PV{ax}2"] * (ref.dfz2 - ref.dfz0) * lv
-    pasym2 = t[cv["pasym"]] + t[cv["pasym_load"]] if "pasym_load" in cv else None
+    # a load CV given as None keeps the base's PV?2 / PH?2 (cv_translate.COEFFICIENT_KEPT)
+    pasym_load = t.get(cv["pasym_load"]) if "pasym_load" in cv else None
+    offset_load = t.get(cv["offset_load"]) if "offset_load" in cv else None
+    pasym2 = None if pasym_load is None else t[cv["pasym"]] + pasym_load
+    offset2 = None if offset_load is None else ref.F2 * (t[cv["offset"]] / ref.F0 + offset_load)
     s = _solve_pure(t, cv, ref.F0, ref.F2, K0, K2, d.x_lim, d.lim_side, dSH, ref.F2 / ref.F0,
-                    sv2_c, pasym2, feas, active, d.what, p[f"PC{ax}1"] * p[f"LC{ax}"])  # fmt: skip
+                    sv2_c, pasym2, feas, active, d.what, p[f"PC{ax}1"] * p[f"LC{ax}"],
+                    offset2)  # fmt: skip
     sgnD = sgn1(p[f"PD{ax}1"] + p[f"PD{ax}2"] * ref.dfz0)
     m0 = sgnD * s.d0 / (ref.F0 * p[f"LMU{ax}"])
     m2 = sgnD * s.d2 / (ref.F2 * p[f"LMU{ax}"])
@@ -250,7 +264,12 @@ def _inv_pure(
         e2 = e2 - p[d.e_quad] * ref.dfz2**2
     new[f"PE{ax}1"], new[f"PE{ax}2"] = two_load_linear(e0, e2, ref.dfz0, ref.dfz2)
     new[d.e_asym] = s.P3
-    new[f"PH{ax}1"] = s.SH / p[f"LH{ax}"] - p[f"PH{ax}2"] * ref.dfz0
+    if offset2 is None:
+        new[f"PH{ax}1"] = s.SH / p[f"LH{ax}"] - p[f"PH{ax}2"] * ref.dfz0
+    else:
+        new[f"PH{ax}1"], new[f"PH{ax}2"] = two_load_linear(
+            s.SH / p[f"LH{ax}"], s.SH2 / p[f"LH{ax}"], ref.dfz0, ref.dfz2
+        )
     if pasym2 is None:
         new[f"PV{ax}1"] = s.SV / (ref.F0 * lv) - p[f"PV{ax}2"] * ref.dfz0
     else:

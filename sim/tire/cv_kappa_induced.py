@@ -52,6 +52,12 @@ FORCE_CVS: tuple[str, str, str] = (
 _LINEAR: tuple[str, str, str] = ("RVY1", "RVY3", "RVY2")
 #: Log grid of |RVY6| searched by the inverse of the slip-shape ratio.
 _RVY6_GRID = np.logspace(-2.0, 5.0, 141)
+#: |RVY6| that realises the linear slip shape (the ratio's lower limit κ_d/κ₂, RVY6 -> 0)
+#: when a κ-induced force is asked for: ``S(κ) ≈ RVY5 RVY6 κ`` stays proportional to κ (the
+#: ratio is off by ≈ (RVY6 κ₂)² κ_d/κ₂ = 7.5e-10, far inside the read-back tolerance).
+#: RVY6 = 0 itself makes S_Vyκ vanish, so with it a linear shape (Chrono's PAC2002 tires)
+#: could carry no κ-induced force at all; without a force asked for, RVY6 = 0 is kept.
+LINEAR_RVY6 = 1e-3
 
 
 def slip_shape_ratio(rvy5: _F, rvy6: _F) -> _F:
@@ -145,6 +151,29 @@ def inv_kappa_induced(
     """RVY4, RVY6, then RVY1, RVY3, RVY2 of the κ-induced side force from its five CVs."""
     _inv_alpha_ratio(p, t["kappa_induced_alpha_ratio"], feas, active)
     _inv_slip_ratio(p, t["kappa_induced_slip_ratio"], feas, active)
+    theta, solvable, none = _solve_forces(p, ref, t, version)
+    kd, k2 = cat.KAPPA_DRIVE, cat.COMBINED_KAPPAS[1]
+    linear = np.abs(t["kappa_induced_slip_ratio"] - kd / k2) <= 1e-12
+    retry = active & ~solvable & ~none & linear & np.isfinite(p["RVY6"])
+    if np.any(retry):  # the linear limit with a force asked for: a vanishing RVY6 > 0
+        sign = np.where(p["RVY6"] < 0, -1.0, 1.0)
+        write(p, {"RVY6": sign * LINEAR_RVY6}, feas, retry)
+        th2, sol2, none2 = _solve_forces(p, ref, t, version)
+        theta = np.where(retry[:, None], th2, theta)
+        solvable, none = np.where(retry, sol2, solvable), np.where(retry, none2, none)
+    feas.fail(active & ~solvable & ~none, lambda i: (
+        f"fy_kappa_induced={fmt(t['fy_kappa_induced'][i])} needs RVY5, RVY6, LVYKA != 0 "
+        "in the base"))  # fmt: skip
+    new = {k: np.where(none, p[k], np.where(solvable, theta[:, j], np.nan))
+           for j, k in enumerate(_LINEAR)}  # fmt: skip
+    write(p, new, feas, active & (solvable | none))
+
+
+def _solve_forces(
+    p: dict[str, _F], ref: Ref, t: Mapping[str, _F], version: str
+) -> tuple[_F, _F, _F]:
+    """RVY1, RVY3, RVY2 ``(B, 3)`` from the three force CVs (RVY4-6 set), whether the system
+    is solvable, and whether no force is asked for where it is not (then any value does)."""
     zero = {k: np.zeros_like(p[k]) for k in _LINEAR}
     rest = _force_cvs(_fy(MFParameterBatch(version, {**p, **zero}), ref), ref)
     cols = []
@@ -160,9 +189,4 @@ def inv_kappa_induced(
     theta = np.linalg.solve(safe, rhs[:, :, None])[:, :, 0]
     # no κ-induced force possible (RVY5, RVY6 or LVYKA = 0): fine if none is asked for
     none = ~solvable & np.all(np.abs(rhs) <= 1e-9 * np.maximum(np.abs(rest), 1.0), axis=1)
-    feas.fail(active & ~solvable & ~none, lambda i: (
-        f"fy_kappa_induced={fmt(t['fy_kappa_induced'][i])} needs RVY5, RVY6, LVYKA != 0 "
-        "in the base"))  # fmt: skip
-    new = {k: np.where(none, p[k], np.where(solvable, theta[:, j], np.nan))
-           for j, k in enumerate(_LINEAR)}  # fmt: skip
-    write(p, new, feas, active & (solvable | none))
+    return theta, solvable, none

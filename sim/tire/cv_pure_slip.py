@@ -127,9 +127,11 @@ class PureDirection:
     ``cvs`` maps the roles ``k, mu, peak, asym, pasym, limit, offset, k_ratio,
     mu_ratio, peak_ratio`` to the CV names, and optionally ``pasym_load`` (the peak
     asymmetry at the second load minus at FNOMIN, which drives PV?2; without it PV?2 is
-    the base's). ``x_lim = None`` puts the limit
-    slip at ``ALPHA_LIMIT_FACTOR`` times the positive peak slip; ``lim_side``
-    is the extremum the limit ratio refers to (see :func:`pure_characteristics`).
+    the base's) and ``offset_load`` (the zero-slip force per unit load at the second
+    load minus at FNOMIN, which drives PH?2; without it PH?2 is the base's).
+    ``x_lim = None`` puts the limit slip at ``ALPHA_LIMIT_FACTOR`` times the positive
+    peak slip; ``lim_side`` is the extremum the limit ratio refers to (see
+    :func:`pure_characteristics`).
     """
 
     ax: str  # coefficient letter: "Y" (PDY1, PEY1, ...) or "X"
@@ -157,7 +159,8 @@ PURE_FY = PureDirection(
     e_asym="PEY3", e_quad=None,
     cvs=_by_role("ky_nom", "mu_y_nom", "alpha_peak_norm", "alpha_peak_asym_nom",
                  "fy_peak_asym_nom", "fy_limit_ratio_nom", "fy_offset_nom", "ky_load_ratio",
-                 "mu_y_load_ratio", "alpha_peak_load_ratio"),
+                 "mu_y_load_ratio", "alpha_peak_load_ratio", pasym_load="fy_peak_asym_load",
+                 offset_load="fy_offset_load"),
 )  # fmt: skip
 #: The longitudinal pure-slip direction (Fx0 over kappa).
 PURE_FX = PureDirection(

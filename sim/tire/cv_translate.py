@@ -83,6 +83,15 @@ __all__ = [
 
 #: Relative tolerance of the read-back check of every feasible translation.
 VERIFY_RTOL = 1e-7
+#: CVs that, when not selected, keep the base's MF coefficient instead of the base's CV value
+#: (ADR 0020): second-order terms whose coefficient is the physical invariant when the first-
+#: order CVs move — the offset's load change as a slip-angle shift (PHY2), the peak
+#: asymmetry's as a vertical shift per unit load (PVY2), camber's vertical shift (PVY3).
+#: Selected, they are realised like every CV; not selected, a job's design space is the one
+#: it had before they existed.
+COEFFICIENT_KEPT: frozenset[str] = frozenset(
+    {"fy_offset_load", "fy_peak_asym_load", "camber_thrust_peak_share"}
+)
 
 _F = np.ndarray
 
@@ -123,7 +132,7 @@ _BLOCKS: tuple[tuple[str, tuple[str, ...], tuple[str, ...]], ...] = (
                   "mz_fx_lever_nom", "trail_load_ratio"),
      ("lateral", "longitudinal", "combined")),
     ("camber", ("camber_stiffness_nom", "camber_stiffness_load_ratio", "mu_y_camber_change",
-                "ky_camber_change", "camber_mz_stiffness"),
+                "ky_camber_change", "camber_mz_stiffness", "camber_thrust_peak_share"),
      ("lateral", "longitudinal", "combined", "aligning")),
     ("kappa_induced", ("fy_kappa_induced", "fy_kappa_induced_camber", "fy_kappa_induced_load",
                        "kappa_induced_slip_ratio", "kappa_induced_alpha_ratio"),
@@ -397,19 +406,22 @@ def cv_to_mf(
             dirty[blk] = d
             if not d or not own:
                 continue
+            kept = {n for n in own if n in COEFFICIENT_KEPT and n not in selected}
             nan_inherited = np.zeros(b, dtype=bool)
             for n in own:
-                if n not in selected:
+                if n not in selected and n not in kept:
                     nan_inherited |= ~np.isfinite(targets[n])
             active = ~nan_inherited
             recomputed[blk] = active
-            t = {n: np.where(active, targets[n], 0.0) if n in targets else None for n in own}
+            t = {n: np.where(active, targets[n], 0.0) if n in targets and n not in kept
+                 else None for n in own}  # fmt: skip
             invert_block(blk, p, ref, t, feas, active, version)
     if verify and recomputed:
         batch = MFParameterBatch(version, dict(p))
         block_names = {x: y for x, y, _ in _BLOCKS}
         check = [n for blk in recomputed for n in block_names[blk]
-                 if cat.get_cv(n).realisable(version)]  # fmt: skip
+                 if cat.get_cv(n).realisable(version)
+                 and (n in selected or n not in COEFFICIENT_KEPT)]  # fmt: skip
         back = forward(p, version, list(recomputed), batch)
         for n in check:
             active = recomputed[_BLOCK_OF[n]]

@@ -158,6 +158,10 @@ def test_validate_bad_input_is_one_line_exit_2(tmp_path):
     (["--strategy", "auto", "--settings", "[1]"], ["--settings", "object"]),
     (["--strategy", "simplex"], ["--strategy", "simplex", "auto"]),
     (["--strategy", "auto", "--settings", '{"starts": 0}'], ["--settings", "starts"]),
+    (["--cvs", "ky_nom,ky_stiffnes"], ["--cvs", "ky_stiffnes"]),
+    (["--cvs", "+ky_nom"], ["--cvs", "ky_nom", "already"]),
+    (["--cvs", "ky_nom,ky_nom"], ["--cvs", "ky_nom", "twice"]),
+    (["--cvs", " , "], ["--cvs", "no CV"]),
 ])  # fmt: skip
 def test_validate_strategy_options_refuse_bad_input_in_one_line(tmp_path, extra, names):
     """``--strategy``/``--settings``: a bad combination, JSON or setting is one line naming

@@ -132,3 +132,21 @@ def test_unrealisable_values_are_infeasible_and_named(tires) -> None:
     assert not res.feasible[0] and "fy_kappa_induced" in res.reasons[0]
     assert "RVY5" in res.reasons[0]
     assert res.feasible[1], res.reasons[1]
+
+
+def test_a_linear_slip_shape_still_carries_the_force_cvs(tires) -> None:
+    """The slip-shape ratio at its linear limit κ_d/κ₂ (RVY6 -> 0, Chrono's PAC2002 tires)
+    with a non-zero induced force: realised (not refused), and the realised tire's S_Vyκ is
+    linear in κ (S(κ_d)/S(κ₂) = κ_d/κ₂ read off F_y itself) with the asked odd part."""
+    base = tires["mf61"]
+    kd, k2 = cat.KAPPA_DRIVE, cat.COMBINED_KAPPAS[1]
+    x = np.array([[40.0, 500.0, 0.001, kd / k2, 0.8]])
+    res = cv_to_mf(x, base, list(NAMES))
+    assert res.feasible[0], res.reasons[0]
+    b = res.params
+    fz = float(b.values["FNOMIN"][0])
+    k = np.array([[kd, k2]])
+    svy = _fy(b, fz, k, 0.0) - _fy(_without_rvy123(b), fz, k, 0.0)
+    assert svy[0] / svy[1] == pytest.approx(kd / k2, rel=1e-6)
+    odd = 0.5 * (_fy(b, fz, np.array([[k2]]), 0.0) - _fy(b, fz, np.array([[-k2]]), 0.0))
+    assert odd[0] == pytest.approx(40.0, rel=1e-6)

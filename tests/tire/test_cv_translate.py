@@ -18,6 +18,7 @@ import pytest
 
 from sim.tire import cv_catalogue as cat
 from sim.tire.cv_translate import (
+    COEFFICIENT_KEPT,
     NEUTRAL_COEFFICIENTS,
     TranslationResult,
     cv_to_mf,
@@ -449,8 +450,12 @@ def test_unselected_cvs_and_untouched_blocks_are_inherited(tires) -> None:
     c1 = mf_to_cv(res.params, names)[0]
     lb, ub = cat.default_bounds(names)
     for n, v0, v1, lo, hi in zip(names, c0, c1, lb, ub, strict=True):
+        if n in COEFFICIENT_KEPT:  # they keep the base's coefficient instead (ADR 0020)
+            continue
         expected = new_ky if n == "ky_nom" else v0
         assert v1 == pytest.approx(expected, rel=1e-7, abs=1e-7 * (hi - lo)), n
+    for k in ("PHY2", "PVY2", "PVY3"):  # the COEFFICIENT_KEPT CVs' coefficients
+        assert res.params[k][0] == base[k][0], k
     # blocks that do not depend on the lateral force keep the base coefficients bit for bit
     for k in ("VERTICAL_STIFFNESS", "Q_FZ2", "PKX1", "PCX1", "PEX1", "QSY1", "QSY3", "QSY7"):
         assert res.params[k][0] == base[k][0], k
