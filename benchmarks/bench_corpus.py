@@ -97,32 +97,18 @@ def design_set_floor(case: dict, r: dict) -> tuple[float | None, str]:
     Above 1 %: the design set cannot reproduce the tire (MF terms no CV reaches, or true CVs
     outside the box, not clipped); below the found Err: the search missed it. ``(None,
     reason)`` if the real tire's CVs cannot be realised on the base."""
-    import numpy as np
+    import math
 
-    import sim
-    from analysis.validation.case import VALIDATION_MANEUVERS, neutral_base_text
-    from sim.tire.cv_translate import cv_to_mf, mf_to_cv
-    from sim.tire.tir_io import parse_tir, read_tir
-    from sim.vehicle.parameters import DEFAULT_VEHICLE, VehicleParameters
+    from corpus_floor import Case
 
-    real = read_tir(ROOT / case["tire_file"])
-    base = parse_tir(neutral_base_text(real)).to_batch()
-    names = list(r["cvs"])
-    x = mf_to_cv(real.to_batch(), names)
-    tr = cv_to_mf(x, base, names)
-    if not tr.feasible[0]:
-        return None, tr.reasons[0]
-    car = (DEFAULT_VEHICLE if case["car"] == "midsize_default"
-           else VehicleParameters.from_json(ROOT / case["car_file"]))  # fmt: skip
-    table = r["omc_table"]
-    omc = [t["omc"] for t in table]
-    ev = sim.evaluate(tr.params, vehicle=car, maneuvers=list(VALIDATION_MANEUVERS), omc=omc)
-    v = ev.omc[0]
-    terms = [abs(vi - t["target"]) / t["range"] * t["weight"] * 100.0
-             for vi, t in zip(v, table, strict=True) if t["weight"] > 0]  # fmt: skip
-    if not np.all(np.isfinite(terms)):
+    c = Case({**case, "best_error": r["best_error"]}, r)
+    params, why = c.clone(c.design)
+    if params is None:
+        return None, why
+    err = float(c.errors([params])[0])
+    if not math.isfinite(err):
         return None, "a criterion is missing for the real CVs on the base"
-    return float(np.sum(terms)), ""
+    return err, ""
 
 
 def _generation0(db: Path) -> str | None:

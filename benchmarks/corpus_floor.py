@@ -118,15 +118,10 @@ class Case:
 
     def clone(self, names: list[str]) -> tuple[dict[str, float] | None, str]:
         """MF values of the real tire's ``names`` CVs on the base (None, reason if not)."""
-        from sim.tire.cv_translate import cv_to_mf, mf_to_cv
+        from analysis.validation.case import clone_on_base
 
-        x = mf_to_cv(self.real, names)
-        ok = np.isfinite(x[0])
-        used = [n for n, k in zip(names, ok, strict=True) if k]
-        tr = cv_to_mf(x[:, ok], self.base, used)
-        if not tr.feasible[0]:
-            return None, tr.reasons[0]
-        return tr.params.row(0), ""
+        params, _used, why = clone_on_base(self.real, self.base, names=names)
+        return (None, why) if why else (params.row(0), "")
 
     def errors(self, tires: list[dict[str, float]]) -> np.ndarray:
         """Err (%) of each MF parameter set (one batched simulation; nan: a criterion missing)."""

@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import hashlib
 import math
-import time
 from typing import Self
 
 import cma
@@ -140,10 +139,8 @@ class CMAESOptimizer(Optimizer):
         settings: CMAESSettings | dict | None = None,
         seed: int = 0,
     ) -> None:
-        s = settings if isinstance(settings, CMAESSettings) else CMAESSettings.validated(settings)
-        d = space.dim
-        if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-            raise SettingsError(f"seed: must be an integer >= 0 (got {seed!r})")
+        self._setup(space, objective, settings, seed)
+        s, d = self.settings, space.dim
         width = space.ub - space.lb
         if s.x0 is None:
             u0 = np.full(d, 0.5)
@@ -154,25 +151,13 @@ class CMAESOptimizer(Optimizer):
             if np.any(x0 < space.lb) or np.any(x0 > space.ub):
                 raise SettingsError("settings.x0: must lie within [lb, ub]")
             u0 = (x0 - space.lb) / width
-        self.space = space
-        self.objective = objective
         self.settings = s.model_copy(update={"popsize": self.largest_generation(s, d)})
-        self.seed = int(seed)
-        self.generation = 0  # the generation the next ask creates
-        self.evaluations = 0
-        self.history: list[GenerationRecord] = []
-        self.stop_reason: str | None = None
-        self.best_x: np.ndarray | None = None
-        self.best_error = math.inf
-        self.best_omc: np.ndarray | None = None
         self._es = cma.CMAEvolutionStrategy(
             u0, s.sigma0, _cma_options(self.settings.popsize, self.seed, s.tolx)
         )
         self._told: list[list[float]] = []  # every told error vector (the replay log)
         self._pending: list[np.ndarray] | None = None  # pycma's asked solutions, not yet told
         self._digest = ""
-        self._elapsed = 0.0
-        self._t0 = time.perf_counter()
 
     # ------------------------------------------------------------------ ask / tell
     def _sample(self) -> None:

@@ -28,7 +28,6 @@ gives NP ≥ 5·D up to d = 24, inside the 5·D–10·D range Storn & Price reco
 from __future__ import annotations
 
 import math
-import time
 from typing import Literal, Self
 
 import numpy as np
@@ -41,7 +40,6 @@ from ga.base import (
     Objective,
     OptimizationResult,
     Optimizer,
-    SettingsError,
 )
 from ga.stopping import StopSettings, stop_reason
 
@@ -117,25 +115,12 @@ class DEOptimizer(Optimizer):
         settings: DESettings | dict | None = None,
         seed: int = 0,
     ) -> None:
-        s = settings if isinstance(settings, DESettings) else DESettings.validated(settings)
-        if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-            raise SettingsError(f"seed: must be an integer >= 0 (got {seed!r})")
-        self.space = space
-        self.objective = objective
+        self._setup(space, objective, settings, seed)
+        s = self.settings
         self.settings = s.model_copy(update={"popsize": self.largest_generation(s, space.dim)})
-        self.seed = int(seed)
-        self.generation = 0  # the generation the next ask creates
         self.pop: np.ndarray | None = None  # population (n, d) in u
         self.errors: np.ndarray | None = None
         self.pending: np.ndarray | None = None  # asked, not yet told (n, d) in u
-        self.evaluations = 0
-        self.history: list[GenerationRecord] = []
-        self.stop_reason: str | None = None
-        self.best_x: np.ndarray | None = None
-        self.best_error = math.inf
-        self.best_omc: np.ndarray | None = None
-        self._elapsed = 0.0
-        self._t0 = time.perf_counter()
 
     # ------------------------------------------------------------------ ask / tell
     def _rng(self, g: int) -> np.random.Generator:

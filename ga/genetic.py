@@ -15,7 +15,6 @@ scramble from ``[seed, 0]``), so the state needs no generator: an interrupted ru
 from __future__ import annotations
 
 import math
-import time
 import warnings
 from typing import Self
 
@@ -66,13 +65,7 @@ class GeneticAlgorithm(Optimizer):
         settings: GASettings | dict | None = None,
         seed: int = 0,
     ) -> None:
-        self.space = space
-        self.objective = objective
-        self.settings = (
-            settings if isinstance(settings, GASettings) else GASettings.validated(settings)
-        )
-        self.seed = int(seed)
-        self.generation = 0  # the generation the next ask creates
+        self._setup(space, objective, settings, seed)
         self.codes: np.ndarray | None = None  # population (N, d) grid integers
         self.errors: np.ndarray | None = None
         self.omc: np.ndarray | None = None
@@ -80,11 +73,6 @@ class GeneticAlgorithm(Optimizer):
         self.pending_size = 0  # survivors to keep after the pending tell
         self.pending_rate = float("nan")
         self.err0: float | None = None
-        self.evaluations = 0
-        self.history: list[GenerationRecord] = []
-        self.stop_reason: str | None = None
-        self._elapsed = 0.0
-        self._t0 = time.perf_counter()
 
     # ------------------------------------------------------------------ ask / tell
     def _rng(self, g: int) -> np.random.Generator:

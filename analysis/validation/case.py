@@ -243,15 +243,20 @@ def validation_spec(
 
 
 def clone_on_base(
-    real: MFParameterBatch, base: MFParameterBatch, exclude: tuple[str, ...] = ()
+    real: MFParameterBatch,
+    base: MFParameterBatch,
+    exclude: tuple[str, ...] = (),
+    names: list[str] | tuple[str, ...] | None = None,
 ) -> tuple[MFParameterBatch, list[str], str]:
-    """The real tire's own CVs (every one its version defines, but ``exclude``) translated
-    onto ``base``: the floor of a design set (ADR 0009). Returns the parameters, the CVs
-    carried, and the translation's reason if it was infeasible (else ``""``)."""
+    """The real tire's own CVs (``names``, default every one its version defines, but
+    ``exclude``; those it has no value of are left out) translated onto ``base``: the floor of
+    a design set (ADR 0009). Returns the parameters, the CVs carried, and the translation's
+    reason if it was infeasible (else ``""``)."""
     from sim.tire.cv_catalogue import cv_names
     from sim.tire.cv_translate import cv_to_mf, mf_to_cv
 
-    names = [n for n in cv_names(real.version) if n not in exclude]
+    names = [n for n in (cv_names(real.version) if names is None else names)
+             if n not in exclude]  # fmt: skip
     cvs = mf_to_cv(real, names)
     ok = np.isfinite(cvs[0])
     used = [n for n, k in zip(names, ok, strict=True) if k]

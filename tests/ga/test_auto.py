@@ -4,15 +4,15 @@ References are the problems' known solutions and the phase rules of the module d
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pytest
 
 from ga.auto import ARCHIVE_SIZE, distinct_designs
 from ga.base import DesignSpace, Objective, SettingsError
-from ga.factory import STRATEGIES, make_optimizer, needs_objective, optimizer_from_json
-from tests.ga.test_least_squares import SPACE, X_STAR, curved  # the reachable 4-CV problem
+from ga.factory import STRATEGIES, make_optimizer, needs_objective
+
+# the reachable 4-CV problem, and driving an optimizer to its end (with or without restores)
+from tests.ga.test_least_squares import SPACE, X_STAR, _objective, _run, curved
 
 
 def wells(x: np.ndarray) -> np.ndarray:
@@ -21,24 +21,6 @@ def wells(x: np.ndarray) -> np.ndarray:
     u = x[:, 0]
     r = (u - 0.8) * ((u - 0.2) ** 2 + 0.002)
     return np.stack([r, 2.0 * r], axis=1)
-
-
-def _objective(f=curved, x_star=X_STAR) -> Objective:
-    return Objective.create(targets=f(x_star[None])[0])
-
-
-def _run(opt, f=curved, restore: bool = False, asked: list | None = None):
-    while not opt.done:
-        if restore:
-            opt = optimizer_from_json(json.loads(opt.to_json()))
-        x = opt.ask()
-        if asked is not None:
-            asked.append(x)
-        if restore:
-            opt = optimizer_from_json(opt.to_json())
-            np.testing.assert_array_equal(opt.ask(), x)  # the pending batch survives
-        opt.tell(omc=f(x))
-    return opt
 
 
 def test_the_composites_are_strategies_that_need_the_objective():
