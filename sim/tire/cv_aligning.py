@@ -49,17 +49,23 @@ def _cos_alpha_prime(alpha: _F, V: _F) -> _F:
 
 # ============================================================================ model
 def _mz_context(
-    p: Mapping[str, _F], ref: Ref, lat0: SimpleNamespace, lon0: SimpleNamespace
+    p: Mapping[str, _F],
+    ref: Ref,
+    lat0: SimpleNamespace,
+    lon0: SimpleNamespace,
+    F: _F | None = None,
 ) -> SimpleNamespace:
-    """Coefficients of Mz(alpha) at FNOMIN, kappa = gamma = 0 (eqs. 4.E31-4.E49, A54-A60).
+    """Coefficients of Mz(alpha) at load ``F`` (default FNOMIN), kappa = gamma = 0 (eqs.
+    4.E31-4.E49, A54-A60); ``lat0``, ``lon0`` are the pure-slip curves at that load.
 
     At kappa = 0 the combined model reduces to ``Mz = -t Fy0 + Mzr + s Gxa(alpha) Fx0(0)``
     (Gyk = 1, SVyk = 0, alpha_eq = alpha), for MF 5.2 and 6.x alike.
     """
-    dfz = ref.dfz0
+    F = ref.F0 if F is None else F
+    dfz = ref.dfz(F)
     Kya_p = lat0.K + EPS * sgn1(lat0.K)
     return SimpleNamespace(
-        **_trail_coefficients(p, ref, ref.F0, dfz),
+        **_trail_coefficients(p, ref, F, dfz),
         lat=lat0,
         sigma=sgn1(lat0.K),
         Fx00=curve(lon0, np.zeros(np.shape(lon0.K))),
@@ -69,12 +75,7 @@ def _mz_context(
         SHxa=p["RHX1"],
         Ct=p["QCZ1"],
         LFZO=p["LFZO"],
-        Dr0=ref.F0
-        * ref.R0
-        * (p["QDZ6"] + p["QDZ7"] * dfz)
-        * p["LRES"]
-        * p["LMUY"]
-        * np.sign(ref.V),
+        Dr0=F * ref.R0 * (p["QDZ6"] + p["QDZ7"] * dfz) * p["LRES"] * p["LMUY"] * np.sign(ref.V),
         Br=p["QBZ9"] * p["LKY"] / p["LMUY"] + p["QBZ10"] * lat0.B * lat0.C,
         SHf=lat0.SH + lat0.SV / Kya_p,
         R0=ref.R0,
@@ -232,9 +233,10 @@ def fw_aligning(p: Mapping[str, _F], ref: Ref, out: dict[str, _F]) -> None:
     )
     fy_at0 = curve(lat0, np.zeros(np.shape(lat0.K)))
     out["mz_fx_lever_nom"] = ref.R0 * (p["SSZ1"] + p["SSZ2"] * fy_at0 / ref.F0) * p["LS"]
-    # trail at the second load
-    m2 = SimpleNamespace(**{**vars(m), **_trail_coefficients(p, ref, ref.F2, ref.dfz2)})
+    # trail and the Mz peak at the second load
+    m2 = _mz_context(p, ref, lateral(p, ref, ref.F2), longitudinal(p, ref, ref.F2), ref.F2)
     out["trail_load_ratio"] = safe_div(_trail_at_zero(m2), t0)
+    out["alpha_mz_peak_load_ratio"] = safe_div(_mz_extrema(m2, +1)[0], a_pk)
 
 
 # ============================================================================ inverse: CV -> MF
@@ -421,15 +423,70 @@ def inv_aligning(
     QBZ1 = Bt * p["LMUY"] / p["LKY"] - p["QBZ2"] * dfz0 - p["QBZ3"] * dfz0**2
     QEZ1 = P - p["QEZ2"] * dfz0 - p["QEZ3"] * dfz0**2
     QHZ1 = SHt - p["QHZ2"] * dfz0
-    Bt2 = (QBZ1 + p["QBZ2"] * dfz2 + p["QBZ3"] * dfz2**2) * p["LKY"] / p["LMUY"]
-    SHt2 = QHZ1 + p["QHZ2"] * dfz2
-    Pt2 = QEZ1 + p["QEZ2"] * dfz2 + p["QEZ3"] * dfz2**2
-    Et2 = np.minimum(Pt2 * (1 + QEZ4 * (2 / np.pi) * np.arctan(Bt2 * Ct * SHt2)), 1.0)
-    T2 = np.cos(Ct * np.arctan(phi(Bt2 * SHt2, Et2)))
-    t2 = t["trail_nom"] * t["trail_load_ratio"]
-    Dt2 = t2 / (T2 * prob.ca0 * p["LFZO"])
-    k = ref.R0 / ref.fz0p * p["LTR"]
-    QDZ1, QDZ2 = two_load_linear(Dt / (ref.F0 * k), Dt2 / (ref.F2 * k), dfz0, dfz2)
     new = {"SSZ1": SSZ1, "QBZ9": QBZ9, "QDZ6": QDZ6, "QBZ1": QBZ1, "QCZ1": Ct, "QEZ1": QEZ1,
-           "QEZ4": QEZ4, "QHZ1": QHZ1, "QDZ1": QDZ1, "QDZ2": QDZ2}  # fmt: skip
+           "QEZ4": QEZ4, "QHZ1": QHZ1}  # fmt: skip
+    t2 = t["trail_nom"] * t["trail_load_ratio"]
+    second = _SecondLoad({**p, **new}, ref, Ct, QEZ4, t2)
+    peak_ratio = t.get("alpha_mz_peak_load_ratio")  # None: QBZ2 kept (COEFFICIENT_KEPT)
+    if peak_ratio is None:
+        Bt2 = (QBZ1 + p["QBZ2"] * dfz2 + p["QBZ3"] * dfz2**2) * p["LKY"] / p["LMUY"]
+    else:  # Bt at the second load from its Mz peak -> QBZ1, QBZ2
+        Bt2 = second.bt_from_peak(m_pos * peak_ratio, feas, active, peak_ratio)
+        c = p["LMUY"] / p["LKY"]
+        new["QBZ1"], new["QBZ2"] = two_load_linear(
+            Bt * c - p["QBZ3"] * dfz0**2, Bt2 * c - p["QBZ3"] * dfz2**2, dfz0, dfz2
+        )
+    Dt2 = second.dt(Bt2)
+    k = ref.R0 / ref.fz0p * p["LTR"]
+    new["QDZ1"], new["QDZ2"] = two_load_linear(Dt / (ref.F0 * k), Dt2 / (ref.F2 * k), dfz0, dfz2)
     write(p, new, feas, active)
+
+
+class _SecondLoad:
+    """The aligning torque at the second load 0.5 FNOMIN for a trial trail factor ``Bt2``.
+
+    ``p`` holds the FNOMIN solution (QCZ1, QEZ1, QEZ4, QHZ1, QBZ9, QDZ6, SSZ1) and the kept
+    load coefficients (QEZ2/3, QHZ2, QDZ7); ``Dt2`` follows from the trail at alpha = 0,
+    ``t2`` (``trail_load_ratio``), in closed form for each ``Bt2``.
+    """
+
+    def __init__(self, p: Mapping[str, _F], ref: Ref, Ct: _F, QEZ4: _F, t2: _F) -> None:
+        lat2, lon2 = lateral(p, ref, ref.F2), longitudinal(p, ref, ref.F2)
+        self.m = _mz_context(p, ref, lat2, lon2, ref.F2)
+        self.m.Ct, self.m.QEZ4 = Ct, QEZ4
+        self.m.Qt = self.m.Pt * QEZ4
+        self.t2 = t2
+
+    def dt(self, Bt2: _F, m: SimpleNamespace | None = None, t2: _F | None = None) -> _F:
+        """Dt at the second load giving the trail ``t2`` at alpha = 0 for ``Bt2``."""
+        m = self.m if m is None else m
+        t2 = self.t2 if t2 is None else t2
+        Et = np.minimum(m.Pt * (1 + m.QEZ4 * (2 / np.pi) * np.arctan(Bt2 * m.Ct * m.SHt)), 1.0)
+        T = np.cos(m.Ct * np.arctan(phi(Bt2 * m.SHt, Et)))
+        return t2 / (T * _cos_alpha_prime(np.zeros_like(t2), m.V) * m.LFZO)
+
+    def bt_from_peak(self, a_pk2: _F, feas: Feasibility, active: _F, ratio: _F) -> _F:
+        """``Bt2`` whose Mz(alpha > 0) peak lies at ``a_pk2`` (first root of dMz/dalpha on
+        :data:`_LOG_BT_GRID`, refined by Illinois); the base's Bt2 where there is none."""
+        b = np.shape(a_pk2)[0]
+
+        def slope(log_bt: _F) -> _F:
+            shape = np.shape(log_bt)
+            n = shape[1] if len(shape) == 2 else 1
+            idx = np.repeat(np.arange(b), n)
+            m = _take(self.m, idx) if n > 1 else SimpleNamespace(**vars(self.m))
+            m.Bt = np.exp(np.asarray(log_bt).reshape(-1))
+            m.Dt = self.dt(m.Bt, m, self.t2[idx] if n > 1 else self.t2)
+            a = a_pk2[idx] if n > 1 else a_pk2
+            r = _central_diff(lambda aa: _mz_parts(m, aa)[0] * (-col(m.sigma)), a)
+            scale = (self.t2[idx] if n > 1 else self.t2) * np.abs(m.lat.K)
+            return (r / scale).reshape(shape)
+
+        grid = np.broadcast_to(_LOG_BT_GRID, (b, _LOG_BT_GRID.size))
+        log_bt, ok = grid_root(slope, grid, xtol=_LOG_BT_XTOL)
+        feas.fail(active & ~ok, lambda i: (
+            f"alpha_mz_peak_load_ratio={fmt(ratio[i])} is not reachable: no trail stiffness "
+            "factor Bt > 0 puts the Mz peak there at 0.5 FNOMIN"))  # fmt: skip
+        return np.where(
+            ok, np.exp(np.where(ok, log_bt, 0.0)), np.where(self.m.Bt > 0, self.m.Bt, 10.0)
+        )

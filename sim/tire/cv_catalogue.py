@@ -619,6 +619,21 @@ CATALOGUE: tuple[CharacteristicValue, ...] = (
         phys=(-5.0, 5.0),
         mf=("PVY3",),
     ),
+    _cv(
+        "alpha_peak_asym_camber",
+        "Δα_peak,γ",
+        "-",
+        "camber",
+        "Camber change of the Fy peak-slip asymmetry at FNOMIN: (a- - a+)/(a- + a+) at gamma = "
+        "GAMMA_REF = 3 deg minus at gamma = 0 (a+/a-: peak slip magnitudes on the alpha>0/"
+        "alpha<0 branch); the camber term of the curvature's asymmetry. Not selected, the "
+        "base's PEY4 is kept.",
+        0.0,
+        0.2,
+        display=_PCT,
+        phys=(-1.0, 1.0),
+        mf=("PEY4",),
+    ),
     # ------------------------------------------------------------------ vertical-load sensitivities
     _cv(
         "ky_load_ratio",
@@ -738,6 +753,19 @@ CATALOGUE: tuple[CharacteristicValue, ...] = (
         0.80,
         phys=(0.0, 5.0),
         mf=("QDZ2",),
+    ),
+    _cv(
+        "alpha_mz_peak_load_ratio",
+        "α_Mz,max(F_z2)/α_Mz,max",
+        "-",
+        "load",
+        "Slip angle of the Mz peak on the alpha>0 branch at 0.5 FNOMIN relative to FNOMIN "
+        "(the load change of the trail's stiffness factor). Not selected, the base's QBZ2 is "
+        "kept.",
+        0.75,
+        1.05,
+        phys=(0.0, 5.0),
+        mf=("QBZ2",),
     ),
     _cv(
         "camber_stiffness_load_ratio",

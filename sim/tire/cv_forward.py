@@ -25,6 +25,7 @@ from sim.tire.cv_pure_slip import (
     curve,
     kya,
     lateral,
+    lateral_at_camber,
     longitudinal,
     pure_characteristics,
 )
@@ -124,6 +125,16 @@ def _fw_camber(
     out["mu_y_camber_change"] = (1 - p["PDY3"] * g**2) - 1.0
     out["ky_camber_change"] = safe_div(kya(p, ref, ref.F0, gamma=g), kya(p, ref, ref.F0)) - 1
     out["camber_mz_stiffness"] = camber_mz_secant(batch, ref)
+    out["alpha_peak_asym_camber"] = camber_peak_asymmetry(p, ref, g, version) - (
+        camber_peak_asymmetry(p, ref, 0.0, version)
+    )
+
+
+def camber_peak_asymmetry(p: Mapping[str, _F], ref: Ref, gamma: float, version: str) -> _F:
+    """Peak-slip asymmetry ``(a- - a+)/(a- + a+)`` of Fy0(alpha) at FNOMIN and camber
+    ``gamma`` [rad] (a+/a-: the peak slip magnitudes on the alpha > 0 / < 0 branches)."""
+    c = lateral_at_camber(p, ref, ref.F0, gamma, version)
+    return pure_characteristics(c, None, +1)["asym"]
 
 
 def vertical_q(p: Mapping[str, _F], ref: Ref) -> tuple[_F, _F]:

@@ -18,18 +18,30 @@ import numpy as np
 
 from sim.tire import cv_catalogue as cat
 from sim.tire.cv_aligning import inv_aligning
-from sim.tire.cv_common import Feasibility, Ref, fmt, safe_div, scaling_ok, two_load_linear, write
+from sim.tire.cv_common import (
+    Feasibility,
+    Ref,
+    col,
+    fmt,
+    grid_root,
+    safe_div,
+    scaling_ok,
+    two_load_linear,
+    write,
+)
 from sim.tire.cv_forward import (
     c_rr_parts,
     camber_mz_secant,
+    camber_peak_asymmetry,
     camber_stiffness,
     low_load_fz,
     vertical_q,
 )
 from sim.tire.cv_inverse_slip import inv_combined, inv_lateral, inv_longitudinal
 from sim.tire.cv_kappa_induced import inv_kappa_induced
-from sim.tire.cv_pure_slip import kya, lateral, longitudinal
+from sim.tire.cv_pure_slip import kya, lateral, lateral_at_camber, longitudinal
 from sim.tire.parameters import MFParameterBatch
+from sim.tire.shape import peak_position
 
 _F = np.ndarray
 
@@ -76,6 +88,9 @@ def _inv_camber(
     sg = np.sin(p["PKY4"] * np.arctan((ref.F0 / ref.fz0p) / (p["PKY2"] + p["PKY5"] * g**2)))
     new["PKY3"] = (1 - (1 + t["ky_camber_change"]) * safe_div(s0, sg)) / g
     write(p, new, feas, active)
+    change = t.get("alpha_peak_asym_camber")  # None: PEY4 kept (COEFFICIENT_KEPT)
+    if change is not None:  # before QDZ8: Fy(alpha = 0, gamma) feeds the camber Mz
+        _inv_camber_asymmetry(p, ref, change, feas, active, version)
     # camber aligning-torque secant: linear in QDZ8 (it only scales a term of Dr)
     Fz0 = ref.F0
     fac = Fz0 * ref.R0 * p["LKZC"] * p["LMUY"]
@@ -86,6 +101,54 @@ def _inv_camber(
     pa["QDZ8"] = np.ones_like(p["QDZ8"])
     y1 = camber_mz_secant(MFParameterBatch(version, pa), ref)
     write(p, {"QDZ8": safe_div(t["camber_mz_stiffness"] - y0, y1 - y0)}, feas, active)
+
+
+def _inv_camber_asymmetry(
+    p: dict[str, _F], ref: Ref, change: _F, feas: Feasibility, active: _F, version: str
+) -> None:
+    """PEY4 from ``alpha_peak_asym_camber``, the camber change of the Fy peak-slip asymmetry.
+
+    At ``gamma = GAMMA_REF`` only the curvature's asymmetry factor ``q = PEY3 + PEY4 gamma``
+    moves (:func:`sim.tire.cv_pure_slip.lateral_at_camber`): the branch curvatures are
+    ``E+- = e (a -+ q)`` with ``e = (PEY1 + PEY2 dfz0) LEY`` and ``a = 1 + PEY5 gamma^2``.
+    A larger ``q`` lowers ``E+`` (the alpha > 0 peak comes at a smaller slip) and raises
+    ``E-``, so the asymmetry ``(a- - a+)/(a- + a+)`` rises strictly with ``q`` while both
+    curvatures stay below 1, i.e. for ``|q| < w = 1/|e| - sgn(e) a``; the root is bracketed
+    on a grid over that interval and refined (Illinois).
+    """
+    g = cat.GAMMA_REF
+    target = camber_peak_asymmetry(p, ref, 0.0, version) + change
+    c = lateral_at_camber(p, ref, ref.F0, g, version)
+    e = (p["PEY1"] + p["PEY2"] * ref.dfz0) * p["LEY"]
+    a = 1 + p["PEY5"] * g**2
+    with np.errstate(divide="ignore"):
+        w = np.where(np.abs(e) > 0, 1 / np.abs(e) - np.sign(e) * a, 0.0)
+    w = np.minimum(w, 1e4) * (1 - 1e-9)
+    b = np.abs(c.B)
+
+    def asym(q: _F) -> _F:
+        ex = (slice(None),) + (None,) * (np.ndim(q) - 1)
+        xp = peak_position(b[ex], c.C[ex], e[ex] * (a[ex] - q)) - c.SH[ex]
+        xn = peak_position(b[ex], c.C[ex], e[ex] * (a[ex] + q)) + c.SH[ex]
+        return (xn - xp) / (xn + xp)
+
+    grid = col(np.maximum(w, 0.0)) * np.linspace(-1.0, 1.0, 129)[None, :]
+    q, ok = grid_root(lambda x: asym(x) - (target[:, None] if x.ndim == 2 else target), grid)
+    # no curvature (e = 0): the asymmetry does not depend on q; only its own value is reachable
+    q_now = p["PEY3"] + p["PEY4"] * g
+    flat = (e == 0) & (np.abs(asym(q_now) - target) <= 1e-12)
+    q = np.where(flat, q_now, q)
+    ok = (ok & (w > 0)) | flat
+    lo = asym(-np.maximum(w, 0.0)) - (target - change)
+    hi = asym(np.maximum(w, 0.0)) - (target - change)
+    feas.fail(active & ~ok, lambda i: (
+        f"alpha_peak_asym_camber={fmt(change[i])} needs a Fy curvature E != 0 at FNOMIN "
+        f"(without it the peak-slip asymmetry changes by {fmt(lo[i])} at any PEY4)"
+        if e[i] == 0 else
+        f"alpha_peak_asym_camber={fmt(change[i])} is not reachable: with the Fy curvature "
+        f"below 1 on both branches the peak-slip asymmetry can change by {fmt(lo[i])} to "
+        f"{fmt(hi[i])} at {math.degrees(g):g} deg camber"))  # fmt: skip
+    write(p, {"PEY4": (q - p["PEY3"]) / g}, feas, active)
 
 
 def _inv_vertical(

@@ -86,12 +86,15 @@ VERIFY_RTOL = 1e-7
 #: CVs that, when not selected, keep the base's MF coefficient instead of the base's CV value
 #: (ADR 0020): second-order terms whose coefficient is the physical invariant when the first-
 #: order CVs move — the offset's load change as a slip-angle shift (PHY2), the peak
-#: asymmetry's as a vertical shift per unit load (PVY2), camber's vertical shift (PVY3).
+#: asymmetry's as a vertical shift per unit load (PVY2), camber's vertical shift (PVY3) and
+#: the camber term of the curvature asymmetry (PEY4), the load change of the trail's
+#: stiffness factor (QBZ2).
 #: Selected, they are realised like every CV; not selected, a job's design space is the one
 #: it had before they existed.
 COEFFICIENT_KEPT: frozenset[str] = frozenset(
-    {"fy_offset_load", "fy_peak_asym_load", "camber_thrust_peak_share"}
-)
+    {"fy_offset_load", "fy_peak_asym_load", "camber_thrust_peak_share",
+     "alpha_peak_asym_camber", "alpha_mz_peak_load_ratio"}
+)  # fmt: skip
 
 _F = np.ndarray
 
@@ -129,10 +132,11 @@ _BLOCKS: tuple[tuple[str, tuple[str, ...], tuple[str, ...]], ...] = (
      ("lateral",)),
     ("aligning", ("trail_nom", "alpha_mz_zero_nom", "alpha_mz_zero_asym", "alpha_mz_peak_ratio",
                   "alpha_trail_max_nom", "trail_reversal_nom", "mz_residual_nom", "mzr_decay_nom",
-                  "mz_fx_lever_nom", "trail_load_ratio"),
+                  "mz_fx_lever_nom", "trail_load_ratio", "alpha_mz_peak_load_ratio"),
      ("lateral", "longitudinal", "combined")),
     ("camber", ("camber_stiffness_nom", "camber_stiffness_load_ratio", "mu_y_camber_change",
-                "ky_camber_change", "camber_mz_stiffness", "camber_thrust_peak_share"),
+                "ky_camber_change", "camber_mz_stiffness", "camber_thrust_peak_share",
+                "alpha_peak_asym_camber"),
      ("lateral", "longitudinal", "combined", "aligning")),
     ("kappa_induced", ("fy_kappa_induced", "fy_kappa_induced_camber", "fy_kappa_induced_load",
                        "kappa_induced_slip_ratio", "kappa_induced_alpha_ratio"),

@@ -60,12 +60,14 @@ def _clone_error(floor_case, drop: tuple[str, ...] = ()) -> float:
 
 
 def test_real_cvs_on_the_generic_base_reach_the_floor(floor_case) -> None:
-    """With the κ-induced side force's five CVs the clone misses the real tire's OMC by less
-    than 8 % (Err, the optimizer's objective); without its four shape CVs by more than 12 %."""
+    """With the κ-induced side force's five CVs the clone of every catalogue CV misses the real
+    tire's OMC by less than 8 % (Err, the optimizer's objective); without its four shape CVs
+    the floor rises by more than 5 points (it nearly doubles: the catalogue's other CVs cannot
+    stand in for the shape of S_Vyκ)."""
     with_shape = _clone_error(floor_case)
     without = _clone_error(floor_case, drop=SVYK_SHAPE)
     assert with_shape < 8.0, with_shape
-    assert without > 12.0, without
+    assert without - with_shape > 5.0, (with_shape, without)
 
 
 def test_the_real_tire_itself_scores_zero(floor_case) -> None:

@@ -454,13 +454,13 @@ def test_unselected_cvs_and_untouched_blocks_are_inherited(tires) -> None:
             continue
         expected = new_ky if n == "ky_nom" else v0
         assert v1 == pytest.approx(expected, rel=1e-7, abs=1e-7 * (hi - lo)), n
-    for k in ("PHY2", "PVY2", "PVY3"):  # the COEFFICIENT_KEPT CVs' coefficients
+    for k in ("PHY2", "PVY2", "PVY3", "PEY4", "QBZ2"):  # the COEFFICIENT_KEPT CVs' coefficients
         assert res.params[k][0] == base[k][0], k
     # blocks that do not depend on the lateral force keep the base coefficients bit for bit
     for k in ("VERTICAL_STIFFNESS", "Q_FZ2", "PKX1", "PCX1", "PEX1", "QSY1", "QSY3", "QSY7"):
         assert res.params[k][0] == base[k][0], k
     # coefficients no CV drives are untouched
-    for k in ("PKY4", "PEY4", "PEY5", "QBZ4", "QSX3", "LMUY"):
+    for k in ("PKY4", "PEY5", "QBZ4", "QSX3", "LMUY"):
         assert res.params[k][0] == base[k][0], k
 
 
