@@ -426,7 +426,7 @@ def inv_aligning(
     new = {"SSZ1": SSZ1, "QBZ9": QBZ9, "QDZ6": QDZ6, "QBZ1": QBZ1, "QCZ1": Ct, "QEZ1": QEZ1,
            "QEZ4": QEZ4, "QHZ1": QHZ1}  # fmt: skip
     t2 = t["trail_nom"] * t["trail_load_ratio"]
-    second = _SecondLoad({**p, **new}, ref, Ct, QEZ4, t2)
+    second = _SecondLoad({**p, **new}, ref, t2)
     peak_ratio = t.get("alpha_mz_peak_load_ratio")  # None: QBZ2 kept (COEFFICIENT_KEPT)
     if peak_ratio is None:
         Bt2 = (QBZ1 + p["QBZ2"] * dfz2 + p["QBZ3"] * dfz2**2) * p["LKY"] / p["LMUY"]
@@ -450,11 +450,10 @@ class _SecondLoad:
     ``t2`` (``trail_load_ratio``), in closed form for each ``Bt2``.
     """
 
-    def __init__(self, p: Mapping[str, _F], ref: Ref, Ct: _F, QEZ4: _F, t2: _F) -> None:
+    def __init__(self, p: Mapping[str, _F], ref: Ref, t2: _F) -> None:
         lat2, lon2 = lateral(p, ref, ref.F2), longitudinal(p, ref, ref.F2)
         self.m = _mz_context(p, ref, lat2, lon2, ref.F2)
-        self.m.Ct, self.m.QEZ4 = Ct, QEZ4
-        self.m.Qt = self.m.Pt * QEZ4
+        self.m.QEZ4 = p["QEZ4"]  # Et in the form the FNOMIN solve has always used
         self.t2 = t2
 
     def dt(self, Bt2: _F, m: SimpleNamespace | None = None, t2: _F | None = None) -> _F:
@@ -472,15 +471,12 @@ class _SecondLoad:
 
         def slope(log_bt: _F) -> _F:
             shape = np.shape(log_bt)
-            n = shape[1] if len(shape) == 2 else 1
-            idx = np.repeat(np.arange(b), n)
-            m = _take(self.m, idx) if n > 1 else SimpleNamespace(**vars(self.m))
-            m.Bt = np.exp(np.asarray(log_bt).reshape(-1))
-            m.Dt = self.dt(m.Bt, m, self.t2[idx] if n > 1 else self.t2)
-            a = a_pk2[idx] if n > 1 else a_pk2
-            r = _central_diff(lambda aa: _mz_parts(m, aa)[0] * (-col(m.sigma)), a)
-            scale = (self.t2[idx] if n > 1 else self.t2) * np.abs(m.lat.K)
-            return (r / scale).reshape(shape)
+            idx = np.repeat(np.arange(b), shape[1] if len(shape) == 2 else 1)
+            m, t2 = _take(self.m, idx), self.t2[idx]
+            m.Bt = np.exp(np.ravel(log_bt))
+            m.Dt = self.dt(m.Bt, m, t2)
+            r = _central_diff(lambda aa: _mz_parts(m, aa)[0] * (-col(m.sigma)), a_pk2[idx])
+            return (r / (t2 * np.abs(m.lat.K))).reshape(shape)
 
         grid = np.broadcast_to(_LOG_BT_GRID, (b, _LOG_BT_GRID.size))
         log_bt, ok = grid_root(slope, grid, xtol=_LOG_BT_XTOL)

@@ -73,35 +73,29 @@ def lateral_at_camber(
 ) -> SimpleNamespace:
     """Pure-slip Fy0 coefficients at load ``F`` and camber ``gamma`` [rad], NOMPRES.
 
-    The kernel's camber terms (eqs. 4.E19-4.E30; MF 5.2's SHy with PHY3): Kya with
-    PKY3 |gamma| and PKY5 gamma^2, the camber thrust as the horizontal shift
-    ``(Kyg0 gamma - SVyg)/Kya`` (6.x) or ``PHY3 gamma LKYC`` (5.2) and the vertical
-    shift ``SVyg``, the peak factor with ``1 - PDY3 gamma^2`` and the curvature
-    ``E+- = E0 (1 + PEY5 gamma^2 -+ (PEY3 + PEY4 gamma)) LEY`` (clamped at 1). ISO-W.
+    :func:`lateral`'s curve with the kernel's camber terms (eqs. 4.E19-4.E30; MF 5.2's SHy
+    with PHY3): Kya with PKY3 |gamma| and PKY5 gamma^2, the curvature
+    ``E+- = E0 (1 + PEY5 gamma^2 -+ (PEY3 + PEY4 gamma)) LEY`` (clamped at 1), the peak
+    factor with ``1 - PDY3 gamma^2`` and the camber thrust as the vertical shift ``SVyg``
+    plus the horizontal shift ``(Kyg0 gamma - SVyg)/Kya`` (6.x) or ``PHY3 gamma LKYC``
+    (5.2). ISO-W.
     """
     dfz = ref.dfz(F)
     K = kya(p, ref, F, gamma=gamma)
+    a = 1 + p["PEY5"] * gamma**2  # E+- = (E0 a) (1 -+ q / a)
+    q = p["PEY3"] + p["PEY4"] * gamma
+    c = _pure_coefficients(p, "Y", F, dfz, 0.0, K, (p["PEY1"] + p["PEY2"] * dfz) * a, q / a)
+    c.mu = c.mu * (1 - p["PDY3"] * gamma**2)
+    c.D = c.mu * F
+    c.B = K / (c.C * c.D + EPS * sgn1(c.D))
     svg = F * (p["PVY3"] + p["PVY4"] * dfz) * gamma * p["LKYC"] * p["LMUY"]
-    SH = (p["PHY1"] + p["PHY2"] * dfz) * p["LHY"]
     if version == "5.2":
-        SH = SH + p["PHY3"] * gamma * p["LKYC"]
+        c.SH = c.SH + p["PHY3"] * gamma * p["LKYC"]
     else:
         kyg0 = F * (p["PKY6"] + p["PKY7"] * dfz) * p["LKYC"]
-        SH = SH + (kyg0 * gamma - svg) / (K + EPS * sgn1(K))
-    SV = F * (p["PVY1"] + p["PVY2"] * dfz) * p["LVY"] * p["LMUY"] + svg
-    mu = (p["PDY1"] + p["PDY2"] * dfz) * (1 - p["PDY3"] * gamma**2) * p["LMUY"]
-    D = mu * F
-    C = p["PCY1"] * p["LCY"]
-    B = K / (C * D + EPS * sgn1(D))
-    E0, q = p["PEY1"] + p["PEY2"] * dfz, curvature_asymmetry(p, gamma)
-    Ep = np.minimum(E0 * (1 + p["PEY5"] * gamma**2 - q) * p["LEY"], 1.0)
-    En = np.minimum(E0 * (1 + p["PEY5"] * gamma**2 + q) * p["LEY"], 1.0)
-    return SimpleNamespace(K=K, B=B, C=C, D=D, Ep=Ep, En=En, SH=SH, SV=SV, mu=mu, F=F)
-
-
-def curvature_asymmetry(p: Mapping[str, _F], gamma: float) -> _F:
-    """The Fy curvature's asymmetry factor ``PEY3 + PEY4 gamma`` at camber ``gamma`` [rad]."""
-    return p["PEY3"] + p["PEY4"] * gamma
+        c.SH = c.SH + (kyg0 * gamma - svg) / (K + EPS * sgn1(K))
+    c.SV = c.SV + svg
+    return c
 
 
 def curve(c: SimpleNamespace, x: _F) -> _F:
