@@ -85,8 +85,8 @@ class AutoSettings(StopSettings):
     )
     lsq_settings: dict[str, Any] = Field(
         default_factory=lambda: {"fd_step": 3e-3, "ftol": 0.01},
-        description="Settings of the least-squares phase (fd_step, lambda0, candidates, norm, "
-        "xtol, ftol, ftol_window, gtol)",
+        description="Settings of the least-squares phase (fd_step, jacobian, lambda0, "
+        "candidates, norm, xtol, ftol, ftol_window, gtol)",
     )
 
     @model_validator(mode="after")

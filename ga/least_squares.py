@@ -26,6 +26,17 @@ about 6,600). Every generation is one batch of simulations:
    ``restarts`` remain and the best error is above ``target_error``: then the next best
    design of generation 0 not yet used becomes the centre (``λ = lambda0``, a new Jacobian;
    a multi-start from the start sample, ADR 0018), and the best over all starts is kept.
+
+   ``jacobian = "broyden"``: after an accepted step ``δ`` the Jacobian is not differenced
+   again but updated with the step's own residuals, Broyden's rank-one secant update
+   ``J ← J + (r_new − r_c − J δ) δᵀ / (δᵀ δ)`` (Broyden 1965, Math. Comp. 19, 577; the
+   secant Levenberg–Marquardt method of Madsen, Nielsen & Tingleff 2004, *Methods for
+   non-linear least squares problems*, IMM DTU, §3.4), and the next generation is a step
+   again: ``candidates`` simulations an iteration instead of ``d + candidates``. A step that
+   fails with an updated Jacobian differences it afresh at the same centre (same ``λ``);
+   only a step that fails with a fresh one raises the damping. The step and progress
+   tolerances below end a start only after a step from a differenced Jacobian: when they
+   fire after a secant step, the next generation differences the Jacobian afresh.
 4. **convergence** (the step, progress and gradient tolerances): an accepted step with
    ``max |δu| < xtol``; a centre whose merit fell by less than the fraction ``ftol`` over
    its last ``ftol_window`` accepted steps (MINPACK's relative reduction, over a window:
@@ -88,6 +99,12 @@ class LSQSettings(StopSettings):
     fd_step: float = Field(1e-2, gt=0, le=0.25, description="Finite-difference step in u")
     lambda0: float = Field(1e-2, gt=0, description="Initial Marquardt damping λ")
     candidates: int = Field(4, ge=1, le=16, description="Damping values tried per step")
+    jacobian: Literal["differences", "broyden"] = Field(
+        "differences",
+        description="differences: a finite-difference Jacobian after every accepted step; "
+        "broyden: a secant (rank-one) update from the accepted step, differences again only "
+        "when a step with an updated Jacobian fails",
+    )  # fmt: skip
     norm: Literal["l1", "l2"] = Field(
         "l1", description="l1: minimise Σ|r| (the method's Err) by reweighting; l2: Σ r²"
     )
@@ -156,6 +173,7 @@ class LeastSquaresOptimizer(Optimizer):
         self.step_failed = False  #: the last step generation did not lower the merit
         self._lam_tried = self.lam  #: λ of the last step generation
         self.jac: np.ndarray | None = None  #: (k, d) at the centre
+        self.jac_fresh = True  #: ``jac`` was differenced at the centre (not secant-updated)
         self._pending: np.ndarray | None = None  #: asked designs in u, not yet told
         self._steps: np.ndarray | None = None  #: the finite-difference steps or the λ_m
         self.starts: np.ndarray | None = None  #: generation 0 in u, best first (restarts)
@@ -240,7 +258,7 @@ class LeastSquaresOptimizer(Optimizer):
             # C order, as a restored state has it: the step's matrix products then sum in the
             # same order (an F-ordered transpose gives results 1 ulp apart, no exact resume)
             self.jac = np.ascontiguousarray((r - self.r_c[None, :]).T / self._steps[None, :])
-            self.phase = "step"
+            self.phase, self.jac_fresh = "step", True
             if self._gradient_small():
                 converged = "lsq:gtol"
         elif self.phase == "step":
@@ -248,14 +266,25 @@ class LeastSquaresOptimizer(Optimizer):
             self._lam_tried = self.lam
             self.step_failed = not ss[j] < self._merit(self.r_c)
             if not self.step_failed:
-                moved = float(np.max(np.abs(self._pending[j] - self.u_c)))
+                delta = self._pending[j] - self.u_c
+                moved = float(np.max(np.abs(delta)))
+                fresh = self.jac_fresh  # the step came from a differenced Jacobian
+                if self.settings.jacobian == "broyden" and moved > 0:
+                    self._secant_update(delta, r[j] - self.r_c)
+                    self.phase = "step"
+                else:
+                    self.phase = "jacobian"
                 self.u_c, self.r_c, self.o_c = self._pending[j].copy(), r[j].copy(), told[j].copy()
-                self.lam, self.phase = float(self._steps[j]) / 3.0, "jacobian"
+                self.lam = float(self._steps[j]) / 3.0
                 self.merits.append(float(ss[j]))
-                if moved < self.settings.xtol:
-                    converged = "lsq:xtol"
-                elif self._progress_small():
-                    converged = "lsq:ftol"
+                small = ("lsq:xtol" if moved < self.settings.xtol else
+                         "lsq:ftol" if self._progress_small() else None)  # fmt: skip
+                if small is not None and not fresh:  # judge convergence on a true Jacobian
+                    self.phase = "jacobian"
+                else:
+                    converged = small
+            elif not self.jac_fresh:  # the secant model misled: difference it afresh
+                self.phase = "jacobian"
             else:
                 self.lam = float(self._steps[-1]) * 10.0
         self._pending = self._steps = None
@@ -270,6 +299,13 @@ class LeastSquaresOptimizer(Optimizer):
             converged = "lsq:stalled"
         if self.stop_reason is None and converged is not None and not self._restart():
             self.stop_reason = converged
+
+    def _secant_update(self, delta: np.ndarray, dr: np.ndarray) -> None:
+        """Broyden's rank-one update of ``jac`` with the step ``delta`` (in u) and its
+        residual change ``dr`` (module docstring); ``jac`` stays C-ordered."""
+        corr = (dr - self.jac @ delta) / float(delta @ delta)
+        self.jac = np.ascontiguousarray(self.jac + np.outer(corr, delta))
+        self.jac_fresh = False
 
     def _progress_small(self) -> bool:
         """The merit fell by less than ``ftol`` (relative) over ``ftol_window`` steps."""
@@ -300,6 +336,7 @@ class LeastSquaresOptimizer(Optimizer):
         self.u_c, self.r_c, self.o_c = (self.starts[k].copy(), self.start_r[k].copy(),
                                         self.start_o[k].copy())  # fmt: skip
         self.lam, self.phase, self.step_failed = float(self.settings.lambda0), "jacobian", False
+        self.jac_fresh = True
         self.next_start += 1
         self.merits = []
         return True
@@ -360,6 +397,8 @@ class LeastSquaresOptimizer(Optimizer):
         """After a failed step: a new Jacobian at the same centre next (told by the caller,
         e.g. by simulation where the last one came from a model), then the step again with
         the damping it just tried."""
+        if self.phase == "jacobian" and self.step_failed and not self.jac_fresh:
+            return  # a failed secant step already differences afresh (jacobian="broyden")
         if not (self.phase == "step" and self.step_failed):
             raise RuntimeError("refresh_jacobian: only after a step generation that failed")
         self.phase, self.lam = "jacobian", self._lam_tried
@@ -377,6 +416,7 @@ class LeastSquaresOptimizer(Optimizer):
             "lambda": self.lam,
             "lambda_tried": self._lam_tried,
             "step_failed": self.step_failed,
+            "jac_fresh": self.jac_fresh,
             **{k: json_floats(v) for k, v in (
                 ("u_c", self.u_c), ("r_c", self.r_c), ("o_c", self.o_c), ("jac", self.jac),
                 ("pending", self._pending), ("steps", self._steps), ("starts", self.starts),
@@ -393,6 +433,7 @@ class LeastSquaresOptimizer(Optimizer):
         opt.phase, opt.lam = state["phase"], float(state["lambda"])
         opt._lam_tried = float(state.get("lambda_tried", opt.lam))
         opt.step_failed = bool(state.get("step_failed", False))
+        opt.jac_fresh = bool(state.get("jac_fresh", True))
         opt.u_c, opt.r_c, opt.jac = (unjson_floats(state[k]) for k in ("u_c", "r_c", "jac"))
         opt.o_c = unjson_floats(state.get("o_c"))
         opt._pending, opt._steps = unjson_floats(state["pending"]), unjson_floats(state["steps"])

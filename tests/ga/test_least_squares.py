@@ -246,3 +246,71 @@ def test_the_progress_tolerance_ends_a_start_that_no_longer_gains():
     again = run({**s, "restarts": 1})
     assert again.stop_reason == "lsq:ftol" and again.next_start == 2
     assert again.result().evaluations > opt.result().evaluations
+
+
+def test_broyden_updates_satisfy_the_secant_condition_and_keep_a_linear_jacobian():
+    """``jacobian="broyden"``: an accepted step ``δ`` updates ``J`` so that ``J δ`` equals
+    the residual change it caused (Broyden's secant condition) while ``J`` is unchanged on
+    directions orthogonal to ``δ``; on linear criteria (an exact difference Jacobian) the
+    update is zero, so one Jacobian generation serves the whole run."""
+    opt = make_optimizer("lsq", SPACE, _objective(), {"jacobian": "broyden",
+                                                      "target_error": 0.0}, 0)  # fmt: skip
+    opt.tell(omc=curved(opt.ask()))
+    opt.tell(omc=curved(opt.ask()))  # the difference Jacobian
+    J0, u0, r0 = opt.jac.copy(), opt.u_c.copy(), opt.r_c.copy()
+    opt.tell(omc=curved(opt.ask()))  # a step: accepted from this sample's best design
+    assert not opt.step_failed and opt.phase == "step" and not opt.jac_fresh
+    delta = opt.u_c - u0
+    np.testing.assert_allclose(opt.jac @ delta, opt.r_c - r0, rtol=1e-10, atol=1e-10)
+    ortho = np.linalg.svd(delta[None, :])[2][1:]  # a basis of the complement of δ
+    np.testing.assert_allclose(opt.jac @ ortho.T, J0 @ ortho.T, rtol=1e-10, atol=1e-10)
+
+    A = np.random.default_rng(4).normal(size=(6, 4))
+    lin = Objective.create(targets=A @ X_STAR)
+    seen = []
+    opt = make_optimizer("lsq", SPACE, lin, {"jacobian": "broyden", "target_error": 1e-6}, 0)
+    while not opt.done:
+        seen.append(opt.phase)
+        opt.tell(omc=opt.ask() @ A.T)
+    assert opt.stop_reason == "fitness" and seen.count("jacobian") == 1, seen
+
+
+def test_broyden_reaches_the_solution_with_fewer_simulations_and_resumes_exactly():
+    """The secant version (Madsen, Nielsen & Tingleff 2004, §3.4) finds the zero-residual
+    solution as the difference version does, in fewer evaluations summed over eight seeds
+    (a step costs ``candidates`` simulations, a Jacobian ``d``); a step that fails with an
+    updated Jacobian differences it afresh at the same centre with the same damping; the
+    JSON state round-trips bit-identically."""
+    width, used = SPACE.ub - SPACE.lb, {}
+    for jac in ("differences", "broyden"):
+        used[jac] = 0
+        for seed in range(8):
+            opt = _run(make_optimizer("lsq", SPACE, _objective(),
+                                      {"target_error": 1e-6, "jacobian": jac}, seed))  # fmt: skip
+            r = opt.result()
+            assert r.stop_reason == "fitness", (jac, seed, r.stop_reason)
+            assert np.all(np.abs(r.best_x - X_STAR) < 1e-6 * width), (jac, seed)
+            used[jac] += r.evaluations
+    assert used["broyden"] < used["differences"], used
+
+    opt = make_optimizer("lsq", SPACE, _objective(), {"jacobian": "broyden",
+                                                      "target_error": 0.0}, 0)  # fmt: skip
+    for _ in range(3):  # start, Jacobian, an accepted step: the Jacobian is now a secant one
+        opt.tell(omc=curved(opt.ask()))
+    assert not opt.jac_fresh and opt.phase == "step"
+    lam, centre = opt.lam, opt.u_c.copy()
+    opt.tell(omc=np.full((len(opt.ask()), 6), 1e6))  # the step fails
+    assert opt.step_failed and opt.phase == "jacobian" and opt.lam == lam
+    np.testing.assert_array_equal(opt.u_c, centre)
+    opt.refresh_jacobian()  # what an assisted job calls after a failed step: already pending
+    assert opt.phase == "jacobian" and opt.lam == lam
+
+    s = {"target_error": 0.0, "max_generations": 30, "jacobian": "broyden"}
+    ref_asked: list = []
+    ref = _run(make_optimizer("lsq", SPACE, _objective(), s, 3), asked=ref_asked)
+    asked: list = []
+    again = _run(make_optimizer("lsq", SPACE, _objective(), s, 3), asked=asked, restore=True)
+    assert len(asked) == len(ref_asked)
+    for a, b in zip(asked, ref_asked, strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert again.result().to_dict() == ref.result().to_dict()
