@@ -70,6 +70,7 @@ convergence: $(STAMP)
 docs: $(STAMP)
 	$(BIN)/python -m analysis.tire_doc docs
 	$(BIN)/python -m analysis.vehicle_doc docs
+	$(BIN)/python -m analysis.optimizer_doc docs
 
 clean:
 	rm -rf $(VENV) .lock-venv out .pytest_cache .ruff_cache *.egg-info

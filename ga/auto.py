@@ -165,6 +165,21 @@ class AutoOptimizer(Optimizer):
     """
 
     strategy = "auto"
+    summary = (
+        "Sobol' start → (CMA-ES generations, `global_generations`, default 0) → "
+        "bounded least squares from the `starts` best *distinct* designs (ADR 0019)"
+    )
+    use_when = (
+        "the product's default: the fewest simulations to Err < 1 % where the targets are reachable"
+    )
+    stop_rules = (
+        "the global phase hands over (below); the local phase ends with its last "
+        "start's `lsq:*` reason"
+    )
+    title = (
+        "The default: Sobol' start, optional CMA-ES generations, then least squares "
+        "from the best distinct designs (ADR 0019)"
+    )
     needs_objective = True
     settings_type = AutoSettings
 
@@ -356,4 +371,10 @@ class GALSQOptimizer(AutoOptimizer):
     """``ga+lsq``: the method's GA (Table VII), then multi-start least squares."""
 
     strategy = "ga+lsq"
+    summary = (
+        "the method's GA (Table VII, its own Sobol' start of 120 and stop criteria) → "
+        "the same multi-start least squares"
+    )
+    use_when = "the paper's method with a local refinement stage"
+    title = "The method's genetic algorithm, then least squares from its best distinct designs"
     settings_type = GALSQSettings

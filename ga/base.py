@@ -296,6 +296,18 @@ class Optimizer(ABC):
     needs_objective: bool = False
     #: The pydantic model of the strategy's settings (``settings_type.validated(mapping)``).
     settings_type: ClassVar[type]
+    #: One line for the catalogue (``GET /v1/catalog/optimizers``).
+    title: ClassVar[str] = ""
+    #: What it is, when to use it and its own stop rules (``stop_reason`` values), in
+    #: Markdown: ``docs/optimizers.md`` is generated from them (:mod:`analysis.optimizer_doc`).
+    summary: ClassVar[str] = ""
+    use_when: ClassVar[str] = ""
+    stop_rules: ClassVar[str] = "— (the shared criteria only)"
+    #: How a meta-model can assist the strategy (``optimizer.surrogate`` of a job):
+    #: ``"ranking"`` — it ranks each generation's designs and only the best are simulated;
+    #: ``"jacobian"`` — it supplies the Jacobian rows of the criteria it is trusted with;
+    #: ``None`` — not at all.
+    surrogate_assist: ClassVar[str | None] = None
 
     @classmethod
     @abstractmethod

@@ -125,6 +125,18 @@ class CMAESOptimizer(Optimizer):
     """
 
     strategy = "cmaes"
+    summary = "CMA-ES (pycma) in u from the box centre or `x0`"
+    use_when = "a population search that copes with unreachable targets"
+    stop_rules = (
+        "the derivative criterion is off: the GA's rule stopped a 4-CV CMA-ES job at "
+        "generation 11 with Err 198 % while its curves already lay on the target's (issue "
+        "23). `cma:tolfun` — the best Err improved by less than `tolfun_rel` (1e-3, relative) "
+        "over pycma's history window 10 + ⌈30 d/λ⌉ generations; `cma:tolx` — every step "
+        "below `tolx` (1e-6 of the box); pycma's other degeneracy criteria "
+        "(`cma:tolxstagnation`, `cma:tolfacupx`, `cma:tolupsigma`, `cma:tolconditioncov`)"
+    )
+    title = "CMA-ES (Hansen)"
+    surrogate_assist = "ranking"
     settings_type = CMAESSettings
 
     @classmethod

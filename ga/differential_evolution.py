@@ -101,6 +101,10 @@ class DEOptimizer(Optimizer):
     """
 
     strategy = "de"
+    summary = "differential evolution, rand/1/bin or best/1/bin"
+    use_when = "a rival for studies"
+    title = "Differential evolution"
+    surrogate_assist = "ranking"
     settings_type = DESettings
 
     @classmethod

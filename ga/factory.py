@@ -2,38 +2,34 @@
 
 from __future__ import annotations
 
+import importlib
 import json
 
 from ga.base import DesignSpace, Objective, Optimizer, SettingsError
 
-STRATEGIES = ("auto", "ga+lsq", "ga", "cmaes", "de", "lsq")
+#: The strategy registry: name -> "module:Class" of its :class:`~ga.base.Optimizer`. A new
+#: strategy is one module in ``ga/`` and one line here; its title, settings model, cost model
+#: (``largest_generation``) and meta-model assistance are attributes of its class, and the
+#: job spec's enumeration, the cost cap, the catalogue and the OpenAPI document follow.
+#: The first is the default strategy. Classes are imported on demand (CMA-ES pulls in ``cma``).
+REGISTRY: dict[str, str] = {
+    "auto": "ga.auto:AutoOptimizer",
+    "ga+lsq": "ga.auto:GALSQOptimizer",
+    "ga": "ga.genetic:GeneticAlgorithm",
+    "cmaes": "ga.cmaes:CMAESOptimizer",
+    "de": "ga.differential_evolution:DEOptimizer",
+    "lsq": "ga.least_squares:LeastSquaresOptimizer",
+}
+STRATEGIES = tuple(REGISTRY)
 
 
-def _class(strategy: str) -> type:
-    """The class of a known strategy (imported on demand: CMA-ES pulls in ``cma``)."""
-    if strategy == "ga":
-        from ga.genetic import GeneticAlgorithm
-
-        return GeneticAlgorithm
-    if strategy == "cmaes":
-        from ga.cmaes import CMAESOptimizer
-
-        return CMAESOptimizer
-    if strategy == "auto":
-        from ga.auto import AutoOptimizer
-
-        return AutoOptimizer
-    if strategy == "ga+lsq":
-        from ga.auto import GALSQOptimizer
-
-        return GALSQOptimizer
-    if strategy == "lsq":
-        from ga.least_squares import LeastSquaresOptimizer
-
-        return LeastSquaresOptimizer
-    from ga.differential_evolution import DEOptimizer
-
-    return DEOptimizer
+def strategy_class(strategy: str) -> type[Optimizer]:
+    """The optimizer class of a registered strategy; :class:`SettingsError` naming the
+    known ones otherwise."""
+    if strategy not in REGISTRY:
+        raise SettingsError(f"strategy: unknown '{strategy}'; known: {', '.join(STRATEGIES)}")
+    module, name = REGISTRY[strategy].split(":")
+    return getattr(importlib.import_module(module), name)
 
 
 def make_optimizer(
@@ -46,34 +42,33 @@ def make_optimizer(
     """An optimizer of ``strategy`` (:data:`STRATEGIES`); the caller need not care which.
     ``lsq``, ``auto`` and ``ga+lsq`` work on the OMC residuals and need ``objective`` by the
     first tell."""
-    if strategy not in STRATEGIES:
-        raise SettingsError(f"strategy: unknown '{strategy}'; known: {', '.join(STRATEGIES)}")
-    return _class(strategy)(space, objective, settings, seed)
+    return strategy_class(strategy)(space, objective, settings, seed)
 
 
 def optimizer_from_json(text: str | dict) -> Optimizer:
     """Restore the optimizer saved by :meth:`Optimizer.to_json` exactly."""
     state = json.loads(text) if isinstance(text, str) else dict(text)
-    strategy = state.get("strategy")
-    if strategy not in STRATEGIES:
-        raise SettingsError(f"strategy: unknown '{strategy}'; known: {', '.join(STRATEGIES)}")
-    return _class(strategy).from_state(state)
+    return strategy_class(str(state.get("strategy"))).from_state(state)
 
 
 def validated_settings(strategy: str, settings: dict | None):
     """The strategy's settings model for ``settings`` (coerced and checked by pydantic: a
     number sent as a string becomes the number); :class:`SettingsError` naming the field."""
-    if strategy not in STRATEGIES:
-        raise SettingsError(f"strategy: unknown '{strategy}'; known: {', '.join(STRATEGIES)}")
-    return _class(strategy).settings_type.validated(settings)
+    return strategy_class(strategy).settings_type.validated(settings)
 
 
 def largest_generation(strategy: str, settings, dim: int) -> int:
     """The most designs one generation of ``strategy`` asks with validated ``settings``
     (:func:`validated_settings`) over ``dim`` variables."""
-    return int(_class(strategy).largest_generation(settings, dim))
+    return int(strategy_class(strategy).largest_generation(settings, dim))
 
 
 def needs_objective(strategy: str) -> bool:
     """True if ``strategy`` reads the objective's targets itself (not only told errors)."""
-    return bool(getattr(_class(strategy), "needs_objective", False))
+    return bool(getattr(strategy_class(strategy), "needs_objective", False))
+
+
+def surrogate_assist(strategy: str) -> str | None:
+    """How a meta-model can assist ``strategy``: ``"ranking"``, ``"jacobian"`` or ``None``
+    (:attr:`ga.base.Optimizer.surrogate_assist`)."""
+    return strategy_class(strategy).surrogate_assist

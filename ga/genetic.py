@@ -51,6 +51,11 @@ class GeneticAlgorithm(Optimizer):
     """
 
     strategy = "ga"
+    summary = "the method's GA exactly (ADR 0006)"
+    use_when = "reproducing the paper"
+    stop_rules = "— (the method's three criteria only)"
+    title = "Genetic algorithm (the method's: 16-bit coding, 4-point crossover)"
+    surrogate_assist = "ranking"
     settings_type = GASettings
 
     @classmethod

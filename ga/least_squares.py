@@ -149,6 +149,19 @@ class LeastSquaresOptimizer(Optimizer):
     """
 
     strategy = "lsq"
+    summary = "bounded Levenberg–Marquardt on the OMC residuals (ADR 0014)"
+    use_when = "one local search, and the meta-model-assisted loop (`--quick --surrogate`)"
+    stop_rules = (
+        "the derivative criterion is off: a Jacobian generation does not lower the best Err. "
+        "`lsq:stalled` — damping λ above 1e12 without a better point; `lsq:xtol` — an "
+        "accepted step with max |δu| < `xtol` (1e-8); `lsq:ftol` — the merit fell by "
+        "less than `ftol` over `ftol_window` accepted steps; `lsq:gtol` — the projected "
+        "gradient of the merit below `gtol` × merit (1e-8). Each ends the run, or, with "
+        "`restarts` left and Err above target, starts again from the next best "
+        "generation-0 design"
+    )
+    title = "Levenberg-Marquardt least squares on the OMC residuals"
+    surrogate_assist = "jacobian"
     needs_objective = True
     settings_type = LSQSettings
 

@@ -27,7 +27,14 @@ from pydantic import (
 )
 
 from ga.base import DesignSpace, SettingsError
-from ga.factory import largest_generation, make_optimizer, validated_settings
+from ga.factory import (
+    STRATEGIES,
+    largest_generation,
+    make_optimizer,
+    strategy_class,
+    surrogate_assist,
+    validated_settings,
+)
 from sim.axle_designs import axle_columns, axle_label
 from sim.maneuvers.catalogue import (
     DEFAULT_MANEUVERS,
@@ -248,6 +255,18 @@ class SurrogateSpec(_Strict):
     gate: GateSpec = Field(default_factory=GateSpec)
 
 
+def strategy_catalogue() -> list[tuple[str, str, type]]:
+    """Every registered strategy (:data:`ga.factory.REGISTRY`, in its order) with its title
+    and settings model: what the catalogue lists."""
+    return [(s, strategy_class(s).title, strategy_class(s).settings_type) for s in STRATEGIES]
+
+
+def default_max_generations(strategy: str | None) -> int:
+    """``max_generations`` of ``strategy``'s settings when a job does not set it (a spec
+    stored without a strategy has the default one)."""
+    return int(validated_settings(strategy or STRATEGIES[0], {}).max_generations)
+
+
 class OptimizerSpec(_Strict):
     """``strategy`` and its settings (:mod:`ga.factory`; GA names as in ``ga.settings``):
     ``auto`` (the default: a global phase handing over to multi-start least squares,
@@ -257,7 +276,7 @@ class OptimizerSpec(_Strict):
     population strategy the meta-model ranks each generation, with ``lsq`` it supplies the
     Jacobian rows of the criteria it is trusted with (the DoE then starts the run)."""
 
-    strategy: Literal["auto", "ga+lsq", "ga", "cmaes", "de", "lsq"] = "auto"
+    strategy: Literal[STRATEGIES] = STRATEGIES[0]  # type: ignore[valid-type]
     settings: dict[str, Any] = Field(default_factory=dict)
     surrogate: SurrogateSpec | None = None
 
@@ -445,9 +464,10 @@ class JobSpec(_Strict):
         population sent as the string ``"2000"`` counts, and is stored, as 2000.
         """
         strategy = self.optimizer.strategy
-        if self.optimizer.surrogate is not None and strategy in ("auto", "ga+lsq"):
-            raise ValueError(f"optimizer.surrogate: not with strategy '{strategy}' (a "
-                             "composite); choose lsq, ga, cmaes or de")  # fmt: skip
+        if self.optimizer.surrogate is not None and surrogate_assist(strategy) is None:
+            able = ", ".join(s for s in STRATEGIES if surrogate_assist(s) is not None)
+            raise ValueError(f"optimizer.surrogate: not with strategy '{strategy}'; choose "
+                             f"one of {able}")  # fmt: skip
         try:
             settings = validated_settings(strategy, self.optimizer.settings)
         except SettingsError as exc:

@@ -76,31 +76,12 @@ def list_maneuvers_route(user: CurrentUser):
     ]
 
 
-#: Optimizer strategies of ``optimizer.strategy`` with their settings models and titles.
+#: Optimizer strategies of ``optimizer.strategy`` with their settings models and titles:
+#: the strategy registry's (:func:`services.spec.strategy_catalogue`).
 def _optimizers() -> list[tuple[str, str, type]]:
-    from ga.auto import AutoSettings, GALSQSettings
-    from ga.cmaes import CMAESSettings
-    from ga.differential_evolution import DESettings
-    from ga.least_squares import LSQSettings
-    from ga.settings import GASettings
+    from services.spec import strategy_catalogue
 
-    return [
-        (
-            "auto",
-            "The default: Sobol' start, optional CMA-ES generations, then least squares "
-            "from the best distinct designs (ADR 0019)",
-            AutoSettings,
-        ),
-        (
-            "ga+lsq",
-            "The method's genetic algorithm, then least squares from its best distinct designs",
-            GALSQSettings,
-        ),
-        ("ga", "Genetic algorithm (the method's: 16-bit coding, 4-point crossover)", GASettings),
-        ("cmaes", "CMA-ES (Hansen)", CMAESSettings),
-        ("de", "Differential evolution", DESettings),
-        ("lsq", "Levenberg-Marquardt least squares on the OMC residuals", LSQSettings),
-    ]
+    return strategy_catalogue()
 
 
 def _setting(name: str, prop: dict, default) -> SettingEntry:

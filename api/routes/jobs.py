@@ -34,12 +34,11 @@ from api.schemas import (
     JobSummary,
     ResultOut,
 )
-from ga.stopping import StopSettings
 from services.db.events import events_after
 from services.db.models import Generation, Individual, Job
 from services.jobs import QuotaError, cancel_job, create_job, get_job
 from services.results import result_tir_text
-from services.spec import JobSpec
+from services.spec import JobSpec, default_max_generations
 from services.states import TERMINAL_JOB, JobStatus
 
 router = APIRouter(prefix="/v1/jobs", tags=["jobs"], responses=UNAUTHORIZED)
@@ -55,6 +54,7 @@ _LIGHT = (
     Job.error_message, Job.created_at, Job.started_at, Job.finished_at,
     Job.spec["kind"].as_string().label("kind"),
     Job.spec[("optimizer", "settings", "max_generations")].as_integer().label("max_gen"),
+    Job.spec[("optimizer", "strategy")].as_string().label("strategy"),
     Job.objective["names"].label("objective_omc"),
     Job.context["omc"].label("context_omc"),
     Job.context["cv_names"].label("cv_names"),
@@ -62,12 +62,13 @@ _LIGHT = (
 
 
 def _max_generations(row) -> int:
-    """The job's generation cap: its optimizer's ``max_generations`` (default 100); 1 for a
-    study (one generation of sample designs)."""
+    """The job's generation cap: its optimizer's ``max_generations`` (else its strategy's
+    default); 1 for a study (one generation of sample designs)."""
     if (row.kind or "optimize") != "optimize":
         return 1
-    default = StopSettings.model_fields["max_generations"].default
-    return int(row.max_gen if row.max_gen is not None else default)
+    if row.max_gen is not None:
+        return int(row.max_gen)
+    return default_max_generations(row.strategy)
 
 
 def _summary_fields(s, row) -> dict:

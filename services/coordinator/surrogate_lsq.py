@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ga.factory import surrogate_assist
 from services.coordinator.surrogate import FALLBACK, JACOBIAN, MODELED, PARTIAL, REAL, _plain
 from services.objective import objective_of
 from services.states import IndividualStatus
@@ -42,9 +43,9 @@ if TYPE_CHECKING:
 
 
 def assisted(job: Job) -> bool:
-    """A surrogate job whose strategy is ``lsq``."""
+    """A surrogate job whose strategy takes the meta-model's Jacobian rows (``lsq``)."""
     return (job.context or {}).get("surrogate") is not None and (
-        job.spec["optimizer"]["strategy"] == "lsq"
+        surrogate_assist(job.spec["optimizer"]["strategy"]) == "jacobian"
     )
 
 

@@ -16,6 +16,7 @@ import re
 import numpy as np
 import pytest
 
+from ga.factory import STRATEGIES
 from sim.tire.cv_catalogue import get_cv
 from tests.api.server import individuals, wait_for_job
 from tests.paths import MF61_TIR, REPO_ROOT
@@ -65,7 +66,7 @@ def test_dashboard_is_not_part_of_the_api_schema(anon):
 # ---------------------------------------------------------------------------- catalogue
 def test_optimizer_catalogue_carries_the_methods_defaults(alice):
     cat = {o["strategy"]: o for o in alice.get("/v1/catalog/optimizers").json()}
-    assert set(cat) == {"auto", "ga+lsq", "ga", "cmaes", "de", "lsq"}
+    assert list(cat) == list(STRATEGIES)  # the registry's, in its order
     assert next(iter(cat)) == "auto"  # the default strategy comes first (the form's default)
     auto = {s["name"]: s for s in cat["auto"]["settings"]}
     assert auto["derivative_tol"]["default"] == 0 and auto["starts"]["minimum"] == 1

@@ -18,7 +18,7 @@ import time
 import httpx
 import pytest
 
-from ga.factory import STRATEGIES, _class
+from ga.factory import STRATEGIES, strategy_class
 from sim.maneuvers.catalogue import MANEUVERS
 from sim.tire.tir_io import ORDERED_KEYS, POSITIVE_KEYS
 from sim.vehicle.parameters import VehicleParameters
@@ -135,7 +135,7 @@ def test_the_hostile_corpus_gets_no_5xx_and_a_bystander_completes(server, client
                 job_variant(f"{name}.{field}={v}", {**base, "maneuvers": maneuvers})
     # 3. every strategy's settings
     for strategy in STRATEGIES:
-        for field in _class(strategy).settings_type.model_fields:
+        for field in strategy_class(strategy).settings_type.model_fields:
             for v in HOSTILE:
                 doc = {
                     **base,

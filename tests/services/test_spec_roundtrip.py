@@ -15,7 +15,7 @@ import math
 
 import pytest
 
-from ga.factory import STRATEGIES, _class
+from ga.factory import STRATEGIES, strategy_class
 from services.spec import JobSpec
 from sim.maneuvers.catalogue import MANEUVERS
 from sim.vehicle.parameters import VehicleParameters
@@ -46,7 +46,7 @@ def _every_setting(cls) -> dict:
 
 def _full_spec(strategy: str) -> dict:
     maneuvers = [{"name": n, "settings": _every_setting(cls)} for n, cls in MANEUVERS.items()]
-    settings = _every_setting(_class(strategy).settings_type)
+    settings = _every_setting(strategy_class(strategy).settings_type)
     settings["max_generations"] = "3"
     spec = {
         "name": "every field", "base_tire": {"tir": MF62_TIR.read_text()},
