@@ -19,6 +19,7 @@ REGISTRY: dict[str, str] = {
     "cmaes": "ga.cmaes:CMAESOptimizer",
     "de": "ga.differential_evolution:DEOptimizer",
     "lsq": "ga.least_squares:LeastSquaresOptimizer",
+    "sobol": "ga.quasi_random:QuasiRandomSearch",
 }
 STRATEGIES = tuple(REGISTRY)
 

@@ -8,6 +8,7 @@ class OptimizerSpecStrategy(StrEnum):
     GA = "ga"
     GALSQ = "ga+lsq"
     LSQ = "lsq"
+    SOBOL = "sobol"
 
     def __str__(self) -> str:
         return str(self.value)
