@@ -171,7 +171,7 @@ TIRES = REPO.parent / "shared" / "tires"
 BASE_TIR = TIRES / "MagicFormula62_Paramerters.tir"
 TARGET_TIR = TIRES / "MagicFormula61_Paramerters.tir"
 _SCRIPT = Path(sys.executable).with_name("tireopt")
-TIREOPT = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "services.cli.main"]
+TIREOPT = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "cli.main"]
 #: Seconds a job may take before the benchmark gives up on it.
 JOB_TIMEOUT_S = 1800.0
 #: Required figures (the issue's targets).

@@ -105,7 +105,7 @@ if str(REPO) not in sys.path:
 
 DEFAULT_TIRE = REPO.parent / "shared" / "tires" / "MagicFormula61_Paramerters.tir"
 _SCRIPT = Path(sys.executable).with_name("tireopt")
-TIREOPT = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "services.cli.main"]
+TIREOPT = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "cli.main"]
 CONFIGS = ("local", "celery")
 #: The requirement: the full five-maneuver validation within this wall time [s].
 TARGET_WALL_S = 600.0

@@ -54,9 +54,9 @@ def main(argv: list[str] | None = None) -> int:
     from analysis.validation.case import reference_criteria
     from ga.base import DesignSpace, Objective
     from ga.factory import make_optimizer
-    from services.spec import vehicle_parameters
     from sim.evaluation import evaluate
     from sim.tire.tir_io import read_tir
+    from sim.vehicle.parameters import vehicle_parameters
 
     if args.box is not None:
         comp.BOX_FRACTION = args.box

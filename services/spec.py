@@ -45,7 +45,7 @@ from sim.maneuvers.catalogue import (
 from sim.omc import get_omc, omc_names
 from sim.tire.cv_catalogue import get_cv
 from sim.tire.tir_io import TirError, parse_tir
-from sim.vehicle.parameters import DEFAULT_VEHICLE, VehicleParameters
+from sim.vehicle.parameters import vehicle_parameters
 
 #: The server-side cap on the number of design variables and targets of one job.
 MAX_DESIGN_VARIABLES = 60
@@ -520,20 +520,6 @@ class JobSpec(_Strict):
                 f"{field}: {what} × integration steps = {steps:.4g} exceeds the server's cap "
                 f"of {caps.max_job_steps:.4g} (steps = simulated time / dt_s of each maneuver)"
             )
-
-
-def vehicle_parameters(data: dict | str | None) -> VehicleParameters:
-    """The vehicle of a spec: the default car or validated inline parameters."""
-    if data is None or data == "default":
-        return DEFAULT_VEHICLE
-    from pydantic import ValidationError
-
-    try:
-        return VehicleParameters.model_validate(data)
-    except ValidationError as exc:
-        err = exc.errors()[0]
-        loc = ".".join(str(x) for x in err["loc"]) or "vehicle"
-        raise ValueError(f"vehicle.{loc}: {err['msg']}") from None
 
 
 def parse_tire_text(field: str, text: str) -> dict:

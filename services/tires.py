@@ -2,13 +2,20 @@
 
 from __future__ import annotations
 
+import math
 import uuid
 
+import numpy as np
 from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 
 from services.db.models import Tire
+from services.live import tire_curves
 from services.spec import parse_tire_text
+from sim.tire.cv_catalogue import cv_names, get_cv
+from sim.tire.cv_translate import mf_to_cv
+from sim.tire.parameters import MFParameterBatch
+from sim.tire.tir_io import parse_tir
 
 
 class TireQuotaError(Exception):
@@ -62,3 +69,24 @@ def tire_lookup(session: Session, owner_id: int):
                 "name": t.name}  # fmt: skip
 
     return lookup
+
+
+def tire_warnings(tire: Tire) -> list[str]:
+    """The warnings of reading the stored text (:mod:`sim.tire.tir_dialect`: a file without
+    ``FITTYP`` read by the rule its format line names, …)."""
+    return parse_tir(tire.raw_text).warnings
+
+
+def tire_cvs(tire: Tire) -> list[dict]:
+    """The tire's characteristic values ``{name, value, unit}`` (catalogue SI units; value
+    ``None`` where the CV is undefined for this tire)."""
+    batch = MFParameterBatch.from_dict(tire.parameters)
+    names = cv_names(batch.version)
+    values = np.asarray(mf_to_cv(batch, names))[0]
+    return [{"name": n, "value": float(v) if math.isfinite(v) else None, "unit": get_cv(n).unit}
+            for n, v in zip(names, values, strict=True)]  # fmt: skip
+
+
+def tire_curves_of(parameters: dict) -> dict:
+    """Pure-slip curves of stored MF parameters (:func:`services.live.tire_curves`)."""
+    return tire_curves(MFParameterBatch.from_dict(parameters))

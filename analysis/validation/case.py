@@ -211,7 +211,7 @@ def validation_spec(
     Targets are given as ``targets_from_tire`` (the real tire in the job's context, so that
     the job's report can overlay it; the optimizer receives only the target values).
     """
-    from services.spec import vehicle_parameters
+    from sim.vehicle.parameters import vehicle_parameters
 
     real_tir = parse_tir(real_text)
     car = vehicle_parameters(vehicle)

@@ -83,7 +83,7 @@ def compensation_spec(
 ) -> tuple[dict, dict]:
     """The job spec for the modified vehicle, and ``{'names', 'values', 'weights', 'dropped'}``
     of the baseline's criteria (the targets)."""
-    from services.spec import vehicle_parameters
+    from sim.vehicle.parameters import vehicle_parameters
 
     base_car = vehicle_parameters(baseline)
     crit = reference_criteria(parse_tir(tire_text).to_batch(), base_car, COMPENSATION_MANEUVERS)
@@ -108,12 +108,12 @@ def unchanged_error(tire_text: str, modified: dict, omc_table: list[dict]) -> tu
     """Err [%] of the unchanged tire on the modified vehicle against the baseline targets,
     with the job's ranges and weights (from the result's ``omc_table``), and its OMC."""
     import sim
-    from services.objective import criterion_errors
-    from services.spec import vehicle_parameters
+    from ga.base import Objective
+    from sim.vehicle.parameters import vehicle_parameters
 
     names = [r["omc"] for r in omc_table]
     ev = sim.evaluate(parse_tir(tire_text).to_batch(), vehicle=vehicle_parameters(modified),
                       maneuvers=list(COMPENSATION_MANEUVERS), omc=names)  # fmt: skip
-    job_objective = {k: [r[k[:-1]] for r in omc_table] for k in ("targets", "weights", "ranges")}
-    err = float(criterion_errors(job_objective, ev.omc)[0].sum())
+    col = {k: [r[k] for r in omc_table] for k in ("target", "weight", "range")}
+    err = float(Objective.create(col["target"], col["weight"], col["range"]).error(ev.omc)[0])
     return err, dict(zip(names, (float(v) for v in ev.omc[0]), strict=True))

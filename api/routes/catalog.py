@@ -3,13 +3,12 @@ against."""
 
 from __future__ import annotations
 
-import math
-
 from fastapi import APIRouter
 
 from api.deps import CurrentUser
 from api.responses import UNAUTHORIZED
 from api.schemas import CVEntry, ManeuverEntry, OMCEntry, OptimizerEntry, SettingEntry
+from services.catalogue import cv_entries, maneuver_entries, omc_entries, optimizer_entries
 
 router = APIRouter(prefix="/v1/catalog", tags=["catalog"], responses=UNAUTHORIZED)
 
@@ -17,71 +16,19 @@ router = APIRouter(prefix="/v1/catalog", tags=["catalog"], responses=UNAUTHORIZE
 @router.get("/cvs", response_model=list[CVEntry])
 def list_cvs_route(user: CurrentUser):
     """Every characteristic value: name, symbol, SI unit, group, description, default bounds."""
-    from sim.tire.cv_catalogue import CATALOGUE
-
-    return [
-        CVEntry(
-            name=c.name,
-            symbol=c.symbol,
-            unit=c.unit,
-            group=c.group,
-            description=c.description,
-            default_bounds=[c.lb, c.ub],
-            bounds_scale=c.scale,
-            physical_bounds=[_finite(c.physical_lb), _finite(c.physical_ub)],
-        )
-        for c in CATALOGUE
-    ]
-
-
-def _finite(x: float) -> float | None:
-    return float(x) if math.isfinite(x) else None
+    return [CVEntry(**e) for e in cv_entries()]
 
 
 @router.get("/omc", response_model=list[OMCEntry])
 def list_omc_route(user: CurrentUser):
     """Every objective maneuver criterion with its SI unit, maneuver and exact definition."""
-    from sim.omc import OMC_CATALOGUE
-    from sim.omc.resolution import resolution_of
-
-    return [
-        OMCEntry(
-            name=d.name,
-            symbol=d.symbol,
-            unit=d.unit,
-            maneuver=d.maneuver,
-            definition=d.definition,
-            resolution_floor=resolution_of(d.name).floor,
-            resolution_basis=resolution_of(d.name).basis,
-        )
-        for d in OMC_CATALOGUE.values()
-    ]
+    return [OMCEntry(**e) for e in omc_entries()]
 
 
 @router.get("/maneuvers", response_model=list[ManeuverEntry])
 def list_maneuvers_route(user: CurrentUser):
     """Every maneuver with its default settings and the OMC it yields."""
-    from sim.maneuvers.catalogue import MANEUVERS
-    from sim.omc import omc_names
-
-    return [
-        ManeuverEntry(
-            name=n,
-            title=cls.title,
-            standard=cls.standard,
-            settings=cls().model_dump(mode="json"),
-            omc=omc_names([n]),
-        )
-        for n, cls in MANEUVERS.items()
-    ]
-
-
-#: Optimizer strategies of ``optimizer.strategy`` with their settings models and titles:
-#: the strategy registry's (:func:`services.spec.strategy_catalogue`).
-def _optimizers() -> list[tuple[str, str, type]]:
-    from services.spec import strategy_catalogue
-
-    return strategy_catalogue()
+    return [ManeuverEntry(**e) for e in maneuver_entries()]
 
 
 def _setting(name: str, prop: dict, default) -> SettingEntry:
@@ -104,9 +51,8 @@ def _setting(name: str, prop: dict, default) -> SettingEntry:
 def list_optimizers_route(user: CurrentUser):
     """Every optimizer strategy with its settings: type, default (the method's), limits."""
     out = []
-    for strategy, title, model in _optimizers():
-        schema = model.model_json_schema()
-        defaults = model().model_dump(mode="json")
-        settings = [_setting(n, p, defaults.get(n)) for n, p in schema["properties"].items()]
-        out.append(OptimizerEntry(strategy=strategy, title=title, settings=settings))
+    for e in optimizer_entries():
+        defaults = e["defaults"]
+        settings = [_setting(n, p, defaults.get(n)) for n, p in e["schema"]["properties"].items()]
+        out.append(OptimizerEntry(strategy=e["strategy"], title=e["title"], settings=settings))
     return out

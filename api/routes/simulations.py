@@ -24,7 +24,8 @@ from services.simulation_pool import (
     SimulationInput,
     SimulationTimeoutError,
 )
-from services.spec import SpecError, parse_tire_text, vehicle_parameters
+from services.simulations import simulation_input
+from services.spec import parse_tire_text
 from services.tires import get_tire
 
 router = APIRouter(prefix="/v1/simulations", tags=["simulations"], responses=UNAUTHORIZED)
@@ -50,9 +51,6 @@ def _slot(user_id: int, limit: int):
 
 def _inputs(body: SimulationRequest, user, db, settings) -> SimulationInput:
     """The validated simulation inputs; 404/413/422 naming the field."""
-    from sim.maneuvers.catalogue import steps_per_design
-    from sim.omc import get_omc, omc_names
-
     if len(body.tires) > settings.max_simulation_tires:
         raise HTTPException(
             413, f"tires: at most {settings.max_simulation_tires} tires per simulation"
@@ -67,34 +65,8 @@ def _inputs(body: SimulationRequest, user, db, settings) -> SimulationInput:
                 params.append(dict(t.parameters))
             else:
                 params.append(parse_tire_text(f"tires[{i}].tir", ref.tir)["parameters"])
-    try:
-        vehicle = vehicle_parameters(body.vehicle)
-    except ValueError as exc:  # "vehicle.<field>: …"
-        field, _, msg = str(exc).partition(": ")
-        raise SpecError(field, msg) from None
-    names = [m.name for m in body.maneuvers]
-    dup = sorted({n for n in names if names.count(n) > 1})
-    if dup:
-        raise SpecError("maneuvers", f"listed more than once: {', '.join(dup)}")
-    try:  # an unknown name is UnknownOMCError (a ValueError): 422, not 500
-        omc = [get_omc(n).name for n in body.omc] if body.omc else omc_names(names)
-    except ValueError as exc:
-        raise SpecError("omc", str(exc)) from None
-    for n in omc:
-        if get_omc(n).maneuver not in names:
-            raise SpecError("omc", f"'{n}' needs maneuver '{get_omc(n).maneuver}' in 'maneuvers'")
-    steps = len(params) * steps_per_design([m.validated() for m in body.maneuvers])
-    if steps > settings.max_simulation_steps:
-        raise SpecError(
-            "maneuvers", f"tires × integration steps = {steps:.4g} exceeds the server's cap of "
-            f"{settings.max_simulation_steps:.4g} (steps = simulated time / dt_s)",
-        )  # fmt: skip
-    return SimulationInput(
-        tires=params,
-        vehicle=None if body.vehicle in (None, "default") else vehicle.model_dump(mode="json"),
-        maneuvers=[(m.name, dict(m.settings)) for m in body.maneuvers],
-        omc=omc,
-    )
+    return simulation_input(params, body.vehicle, body.maneuvers, body.omc,
+                            settings.max_simulation_steps)  # fmt: skip
 
 
 @router.post(

@@ -2,15 +2,20 @@
 
 from __future__ import annotations
 
-import math
-
-import numpy as np
 from fastapi import APIRouter, HTTPException
 
 from api.deps import CurrentUser, DatabaseDep, ReadSessionDep, SessionDep, SettingsDep
 from api.responses import TOO_LARGE, TOO_MANY_TIRES, UNAUTHORIZED, not_found
 from api.schemas import CVValue, TireCurvesOut, TireOut, TireSummary, TireUpload
-from services.tires import TireQuotaError, create_tire, get_tire, list_tires
+from services.tires import (
+    TireQuotaError,
+    create_tire,
+    get_tire,
+    list_tires,
+    tire_curves_of,
+    tire_cvs,
+    tire_warnings,
+)
 
 router = APIRouter(prefix="/v1/tires", tags=["tires"], responses=UNAUTHORIZED)
 
@@ -32,11 +37,9 @@ def upload_tire_route(body: TireUpload, user: CurrentUser, s: SessionDep, settin
 
 
 def _tire_out(tire) -> TireOut:
-    """The stored tire with the warnings of reading its text (sim.tire.tir_dialect)."""
-    from sim.tire.tir_io import parse_tir
-
+    """The stored tire with the warnings of reading its text."""
     out = TireOut.model_validate(tire, from_attributes=True)
-    return out.model_copy(update={"warnings": parse_tir(tire.raw_text).warnings})
+    return out.model_copy(update={"warnings": tire_warnings(tire)})
 
 
 @router.get("", response_model=list[TireSummary])
@@ -61,26 +64,12 @@ def get_tire_route(tire_id: str, user: CurrentUser, s: ReadSessionDep):
 @router.get("/{tire_id}/cvs", response_model=list[CVValue], responses=NOT_FOUND)
 def get_tire_cvs_route(tire_id: str, user: CurrentUser, s: ReadSessionDep):
     """The tire's characteristic values (catalogue SI units; null where undefined)."""
-    from sim.tire.cv_catalogue import cv_names, get_cv
-    from sim.tire.cv_translate import mf_to_cv
-    from sim.tire.parameters import MFParameterBatch
-
-    tire = _owned(s, user, tire_id)
-    batch = MFParameterBatch.from_dict(tire.parameters)
-    names = cv_names(batch.version)
-    values = np.asarray(mf_to_cv(batch, names))[0]
-    return [
-        CVValue(name=n, value=float(v) if math.isfinite(v) else None, unit=get_cv(n).unit)
-        for n, v in zip(names, values, strict=True)
-    ]
+    return [CVValue(**v) for v in tire_cvs(_owned(s, user, tire_id))]
 
 
 @router.get("/{tire_id}/curves", response_model=TireCurvesOut, responses=NOT_FOUND)
 def get_tire_curves_route(tire_id: str, user: CurrentUser, db: DatabaseDep):
     """Pure-slip F_y(α), F_x(κ), M_z(α) at F_z0 and 0.5 F_z0 (γ = 0, ISO-W, SI units)."""
-    from services.live import tire_curves
-    from sim.tire.parameters import MFParameterBatch
-
     with db.read() as s:
         params = dict(_owned(s, user, tire_id).parameters)
-    return TireCurvesOut.model_validate(tire_curves(MFParameterBatch.from_dict(params)))
+    return TireCurvesOut.model_validate(tire_curves_of(params))

@@ -15,6 +15,7 @@ import time
 
 from services.evaluation import BatchRequest, BatchResult
 from services.executors.base import Executor
+from services.executors.celery_app import DONE_CHANNEL, celery_app
 
 
 def task_id(request: BatchRequest) -> str:
@@ -30,8 +31,9 @@ class CeleryExecutor(Executor):
 
     The worker count is refreshed by a background thread (Celery's remote-control inspection
     waits its whole timeout), and :meth:`wait` wakes as soon as a worker announces a stored
-    batch on :data:`worker.app.DONE_CHANNEL` (Redis pub/sub), so the coordinator does not lose
-    a poll interval per generation; without the broker it falls back to sleeping.
+    batch on :data:`~services.executors.celery_app.DONE_CHANNEL` (Redis pub/sub), so the
+    coordinator does not lose a poll interval per generation; without the broker it falls
+    back to sleeping.
     """
 
     lease_prefix = None
@@ -40,9 +42,7 @@ class CeleryExecutor(Executor):
     owner = "celery"
 
     def __init__(self, fallback_slots: int, inspect_every_s: float = 15.0) -> None:
-        from worker.app import app
-
-        self.app = app
+        self.app = celery_app()
         self._fallback = max(1, fallback_slots)
         self._every = inspect_every_s
         self._slots = self._fallback
@@ -77,8 +77,6 @@ class CeleryExecutor(Executor):
 
     def wait(self, timeout: float) -> None:
         """Until a worker announces a stored batch, or ``timeout`` seconds."""
-        from worker.app import DONE_CHANNEL
-
         try:
             if self._pubsub is None:
                 import redis

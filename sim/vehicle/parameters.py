@@ -179,3 +179,17 @@ class VehicleParameters(BaseModel):
 
 
 DEFAULT_VEHICLE = VehicleParameters()
+
+
+def vehicle_parameters(data: dict | str | None) -> VehicleParameters:
+    """The vehicle of a job spec's ``vehicle`` field: the default car (``None`` or
+    ``"default"``) or validated inline parameters; ``ValueError`` naming the field
+    (``vehicle.<field>: …``)."""
+    if data is None or data == "default":
+        return DEFAULT_VEHICLE
+    try:
+        return VehicleParameters.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = ".".join(str(x) for x in err["loc"]) or "vehicle"
+        raise ValueError(f"vehicle.{loc}: {err['msg']}") from None

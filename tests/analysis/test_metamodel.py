@@ -298,7 +298,7 @@ def test_refit_adds_rows_and_keeps_settings(sim_model):
 
 
 # ------------------------------------------------------------------------------------- CLI
-PREFIX = [sys.executable, "-m", "services.cli.main", "metamodel"]
+PREFIX = [sys.executable, "-m", "cli.main", "metamodel"]
 FAST = ["--set", "ramp_steer.rate_deg_s=8", "--set", "ramp_steer.delta_h_max_deg=120"]
 
 

@@ -32,7 +32,7 @@ from tests.paths import MF61_TIR, REPO_ROOT
 
 #: The ``tireopt`` console script of the interpreter running the tests.
 _SCRIPT = Path(sys.executable).with_name("tireopt")
-TIREOPT = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "services.cli.main"]
+TIREOPT = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "cli.main"]
 
 #: Seconds to wait for ``/readyz`` after starting the process.
 READY_TIMEOUT_S = 60.0

@@ -1,6 +1,6 @@
 """``tireopt sensitivity`` and ``tireopt correlate`` end to end, as subprocesses.
 
-They run through the ``tireopt`` entry point (:mod:`services.cli.main`) in a subprocess.
+They run through the ``tireopt`` entry point (:mod:`cli.main`) in a subprocess.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import pytest
 from tests.paths import MF61_TIR, REPO_ROOT
 
 FAST = ["--set", "ramp_steer.rate_deg_s=8", "--set", "ramp_steer.delta_h_max_deg=120"]
-PREFIX = [sys.executable, "-m", "services.cli.main"]
+PREFIX = [sys.executable, "-m", "cli.main"]
 
 
 def run_in_process(*args: object) -> subprocess.CompletedProcess:
@@ -22,7 +22,7 @@ def run_in_process(*args: object) -> subprocess.CompletedProcess:
     interpreter start per case); stdout and stderr kept apart as in a subprocess."""
     from typer.testing import CliRunner
 
-    from services.cli.main import app
+    from cli.main import app
 
     res = CliRunner().invoke(app, [str(a) for a in args])
     return subprocess.CompletedProcess(args, res.exit_code, res.stdout, res.stderr)

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from services.cli.service_commands import load_job_file
+from cli.service_commands import load_job_file
 from services.spec import JobSpec
 from sim.tire.cv_translate import mf_to_cv
 from sim.tire.tir_io import parse_tir

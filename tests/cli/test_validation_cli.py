@@ -23,7 +23,7 @@ from tests.paths import MF61_TIR
 from tests.paths import REPO_ROOT as REPO
 from tests.report_parser import parse
 
-TIREOPT = [sys.executable, "-m", "services.cli.main"]
+TIREOPT = [sys.executable, "-m", "cli.main"]
 OPTIMIZE_KEYS = {"status", "best_error", "stop_reason", "generations", "evaluations", "wall_s",
                  "cvs", "omc_table", "best_individual", "mf_parameters", "job_id"}  # fmt: skip
 EXAMPLES = REPO / "examples" / "compensation"

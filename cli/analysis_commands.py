@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import numpy as np
 import typer
 
-from services.cli.errors import fail, guarded
+from cli.errors import fail, guarded
 
 if TYPE_CHECKING:
     from rich.console import Console
@@ -358,8 +358,8 @@ def correlate_command(
         typer.echo(f"wrote {out / name}")
 
 
-#: Both commands as a stand-alone app (``python -m services.cli.analysis_commands``); the
-#: ``tireopt`` entry point registers the same functions in :mod:`services.cli.main`.
+#: Both commands as a stand-alone app (``python -m cli.analysis_commands``); the
+#: ``tireopt`` entry point registers the same functions in :mod:`cli.main`.
 app = typer.Typer(
     help="tireopt analysis: Sobol sensitivity and OMC correlation.",
     no_args_is_help=True,

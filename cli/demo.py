@@ -16,9 +16,9 @@ import numpy as np
 import typer
 
 from analysis.tire_curves import plot_pure_curves, pure_curves
-from services.cli.csv_io import write_columns
-from services.cli.errors import guarded
-from services.cli.tire_commands import info_lines
+from cli.csv_io import write_columns
+from cli.errors import guarded
+from cli.tire_commands import info_lines
 from sim.tire.tir_io import read_tir
 
 DEFAULT_TIRE = (

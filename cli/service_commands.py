@@ -9,7 +9,7 @@ from typing import Annotated
 
 import typer
 
-from services.cli.errors import fail, guarded
+from cli.errors import fail, guarded
 from services.config import Settings, get_settings
 from services.logging_config import configure_logging, install_celery_hook
 

@@ -9,7 +9,7 @@ from typing import Annotated
 
 import typer
 
-from services.cli.errors import fail, guarded
+from cli.errors import fail, guarded
 
 
 @guarded

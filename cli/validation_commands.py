@@ -9,7 +9,7 @@ from typing import Annotated
 
 import typer
 
-from services.cli.errors import fail, guarded
+from cli.errors import fail, guarded
 
 QuickOption = Annotated[
     bool,
@@ -110,7 +110,7 @@ def _vehicle_dict(path: Path | None, what: str = "--vehicle") -> dict | str:
     """A vehicle JSON file as the spec's ``vehicle`` field (validated; errors name the field)."""
     if path is None:
         return "default"
-    from services.spec import vehicle_parameters
+    from sim.vehicle.parameters import vehicle_parameters
 
     try:
         data = json.loads(_read_text(path, what))
@@ -126,7 +126,7 @@ def _vehicle_dict(path: Path | None, what: str = "--vehicle") -> dict | str:
 
 
 def _spec(data: dict):
-    from services.cli.service_commands import _spec_or_fail
+    from cli.service_commands import _spec_or_fail
 
     return _spec_or_fail(data)
 
@@ -237,7 +237,7 @@ def validate_command(
     """
     from analysis.validation.case import validation_spec
     from analysis.validation.compare import NRMS_TOLERANCE
-    from services.cli.service_commands import run_console, run_spec_locally
+    from cli.service_commands import run_console, run_spec_locally
     from services.reports import build_job_report
 
     t0 = time.perf_counter()
@@ -318,7 +318,7 @@ def compensate_command(
     DIR/report.html and DIR/report.json.
     """
     from analysis.validation.compensation import compensation_spec, unchanged_error
-    from services.cli.service_commands import run_console, run_spec_locally
+    from cli.service_commands import run_console, run_spec_locally
     from services.reports import build_job_report
 
     tire_text = _read_text(tire, "--tire")

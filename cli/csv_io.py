@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from services.cli.errors import fail
+from cli.errors import fail
 
 
 def read_columns(

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import typer
 
-from services.cli import (
+from cli import (
     analysis_commands,
     demo,
     metamodel_commands,

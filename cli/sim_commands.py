@@ -10,7 +10,7 @@ from typing import Annotated
 import numpy as np
 import typer
 
-from services.cli.errors import fail, guarded
+from cli.errors import fail, guarded
 from sim.maneuvers.catalogue import DEFAULT_MANEUVERS, MANEUVERS, maneuver_names
 from sim.maneuvers.runner import resolve, run_maneuvers
 from sim.omc import OMC_CATALOGUE, extract, get_omc, omc_names

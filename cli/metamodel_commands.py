@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import numpy as np
 import typer
 
-from services.cli.analysis_commands import (
+from cli.analysis_commands import (
     CvsOpt,
     DtOpt,
     ManeuversOpt,
@@ -26,7 +26,7 @@ from services.cli.analysis_commands import (
     _check_out,
     _common,
 )
-from services.cli.errors import fail, guarded
+from cli.errors import fail, guarded
 
 if TYPE_CHECKING:
     from analysis.metamodel import GateVerdict, Quality
@@ -207,7 +207,7 @@ def check_command(
         typer.echo(f"wrote {path}")
 
 
-#: The sub-app; :mod:`services.cli.main` registers it as ``tireopt metamodel``.
+#: The sub-app; :mod:`cli.main` registers it as ``tireopt metamodel``.
 metamodel_app = typer.Typer(
     help="Meta-models CV -> OMC: train on a Sobol' DoE, check out of sample (quality gate).",
     no_args_is_help=True,

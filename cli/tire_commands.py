@@ -9,8 +9,8 @@ from typing import Annotated
 import numpy as np
 import typer
 
-from services.cli.csv_io import read_columns, write_columns
-from services.cli.errors import fail, guarded
+from cli.csv_io import read_columns, write_columns
+from cli.errors import fail, guarded
 from sim.tire.magic_formula import evaluate
 from sim.tire.tir_io import TirFile, read_tir
 

@@ -1,0 +1,1 @@
+"""The ``tireopt`` command line (typer). Entry point: :data:`cli.main.app`."""

@@ -1,1 +1,0 @@
-"""The ``tireopt`` command line (typer). Entry point: :data:`services.cli.main.app`."""

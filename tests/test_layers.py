@@ -1,0 +1,44 @@
+"""The import contract between the top-level packages (scripts/check_layers.py): the
+repository keeps it, and the check fails — naming the file, the line and the edge — when a
+back-edge is added, at module level or hidden inside a function."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from tests.paths import REPO_ROOT
+
+sys.path.insert(0, str(REPO_ROOT / "scripts"))
+from check_layers import ALLOWED, violations
+
+
+def test_the_repository_keeps_the_import_contract():
+    assert violations(REPO_ROOT) == []
+
+
+@pytest.mark.parametrize(
+    ("package", "line", "edge"),
+    [
+        ("analysis", "from services.spec import JobSpec", "analysis imports services"),
+        ("services", "import worker.app", "services imports worker"),
+        ("services", "def f():\n    from cli.main import app\n", "services imports cli"),
+        ("api", "from sim.omc import get_omc", "api imports sim"),
+        ("sim", "from ga.base import Objective", "sim imports ga"),
+    ],
+)
+def test_a_back_edge_fails_the_check_naming_file_line_and_edge(tmp_path, package, line, edge):
+    for p in ALLOWED:
+        shutil.copytree(REPO_ROOT / p, tmp_path / p,
+                        ignore=shutil.ignore_patterns("__pycache__"))  # fmt: skip
+    bad = tmp_path / package / "zz_back_edge.py"
+    bad.write_text('"""A back-edge."""\n\n' + line + "\n")
+    found = violations(tmp_path)
+    lineno = 3 if not line.startswith("def") else 4
+    assert len(found) == 1 and found[0].startswith(f"{package}/zz_back_edge.py:{lineno}: {edge} (")
+    run = subprocess.run([sys.executable, str(REPO_ROOT / "scripts" / "check_layers.py"),
+                          str(tmp_path)], capture_output=True, text=True)  # fmt: skip
+    assert run.returncode == 1 and edge in run.stdout
