@@ -22,11 +22,13 @@ COPY services/ services/
 COPY worker/ worker/
 COPY api/ api/
 COPY analysis/ analysis/
+COPY cli/ cli/
 COPY migrations/ migrations/
 
-# The package with its dependencies at the tested versions (the lock as constraints: the
-# test tools it also holds are not installed), and Flower for the `monitoring` profile.
-RUN pip install --constraint requirements.lock . "flower>=2.0,<3" \
+# The package with the service's and the distributed execution's extras at the tested
+# versions (the lock as constraints: the test tools it also holds are not installed), and
+# Flower for the `monitoring` profile.
+RUN pip install --constraint requirements.lock ".[service,distributed]" "flower>=2.0,<3" \
     && python -c "import services.db.migrate as m; assert m.MIGRATIONS_DIR.joinpath('env.py').is_file(), m.MIGRATIONS_DIR"
 
 # Never run as root; the service's state lives in PostgreSQL and Redis, not in the container.

@@ -25,7 +25,7 @@ lock:
 	rm -rf .lock-venv
 	$(PYTHON) -m venv .lock-venv
 	.lock-venv/bin/pip install --quiet --upgrade pip setuptools wheel
-	.lock-venv/bin/pip install --quiet --editable '.[test]'
+	.lock-venv/bin/pip install --quiet --editable '.[service,distributed,test]'
 	{ echo "# The exact dependency set the tests ran with: \`make lock\` (pip freeze of a fresh venv"; \
 	  echo "# with pyproject.toml's ranges and the test extras), Python $$(.lock-venv/bin/python -c 'import platform; print(platform.python_version(), platform.machine())')."; \
 	  echo "# make demo / make test / CI install it (--requirement), the Dockerfile as constraints."; \

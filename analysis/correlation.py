@@ -49,6 +49,10 @@ import numpy as np
 from scipy.stats import qmc, rankdata
 
 from analysis.sensitivity import table_heatmap_png
+from sim.evaluation import evaluate
+from sim.omc import get_omc
+from sim.tire.cv_catalogue import validate_cv_selection
+from sim.vehicle.parameters import DEFAULT_VEHICLE
 
 if TYPE_CHECKING:
     from sim.evaluation import Evaluation
@@ -257,7 +261,6 @@ def minimal_independent_set(
 # --------------------------------------------------------------------------------------- groups
 def groups_by_maneuver(names: Sequence[str]) -> dict[str, list[str]]:
     """OMC names grouped by their maneuver (catalogue order of first appearance)."""
-    from sim.omc import get_omc
 
     groups: dict[str, list[str]] = {}
     for n in names:
@@ -424,9 +427,6 @@ def doe_omc(
     OMCDesign
         Designs and their evaluation (``.omc`` the ``(n, k)`` matrix).
     """
-    from sim.evaluation import evaluate
-    from sim.tire.cv_catalogue import validate_cv_selection
-    from sim.vehicle.parameters import DEFAULT_VEHICLE
 
     if isinstance(n, bool) or int(n) != n or n < 2:
         raise ValueError(f"n: must be an integer >= 2, got {n}")

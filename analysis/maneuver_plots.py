@@ -122,6 +122,7 @@ def ackermann_steer(vehicle: VehicleParameters, speed: float, ay: np.ndarray) ->
 # ---------------------------------------------------------------------------------- helpers
 def _new_figure(nrows: int, ncols: int, figsize: tuple[float, float]) -> tuple[Figure, np.ndarray]:
     """A figure on the Agg canvas (no pyplot) with a 2-D array of axes."""
+    # deferred: start-up: matplotlib loads only when a figure is drawn
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 

@@ -57,16 +57,20 @@ References
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import functools
 import hashlib
 import json
 import math
+import pickle
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
+import joblib
 import numpy as np
 from sklearn.base import BaseEstimator, TransformerMixin, clone
 from sklearn.compose import TransformedTargetRegressor
@@ -78,6 +82,14 @@ from sklearn.neural_network import MLPRegressor
 from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import StandardScaler
 from threadpoolctl import threadpool_limits
+
+from analysis.correlation import doe_omc
+from sim.evaluation import STATUS_LABELS
+from sim.maneuvers.catalogue import DEFAULT_MANEUVERS
+from sim.maneuvers.runner import resolve
+from sim.omc import get_omc
+from sim.tire.cv_catalogue import validate_cv_selection
+from sim.vehicle.parameters import DEFAULT_VEHICLE
 
 if TYPE_CHECKING:
     from sim.maneuvers.runner import ManeuverSpec
@@ -346,8 +358,6 @@ def keep_freed_memory() -> bool:
     next allocation took as long as the fit itself here (4 OMC, 5 folds: 16.3 s, 7.5 s of
     them in the kernel; 8.2 s with the thresholds at 64 and 256 MiB). Returns False where
     ``mallopt`` is not available (not glibc): nothing changes there."""
-    import ctypes
-    import ctypes.util
 
     try:
         libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
@@ -638,6 +648,7 @@ class TrainedMetaModel:
 
     def report(self) -> dict[str, Any]:
         """The JSON quality report (Table VIII figures and the gate verdict per OMC)."""
+        # deferred: start-up: scikit-learn loads only when a meta-model is fitted
         import sklearn
 
         return {
@@ -666,7 +677,6 @@ class TrainedMetaModel:
 
         A pickle executes code when loaded: load only files you wrote (:func:`load`).
         """
-        import joblib
 
         d = Path(directory)
         d.mkdir(parents=True, exist_ok=True)
@@ -686,9 +696,6 @@ def load(path: str | Path) -> TrainedMetaModel:
     OSError
         The file cannot be read.
     """
-    import pickle
-
-    import joblib
 
     p = Path(path)
     if p.is_dir():
@@ -793,7 +800,6 @@ def tire_digest(tire: MFParameterBatch) -> str:
 
 def maneuver_records(maneuvers: Sequence[ManeuverSpec]) -> list[list[Any]]:
     """``[[name, settings], ...]`` (JSON-ready, every field) of resolved maneuvers."""
-    from sim.maneuvers.runner import resolve
 
     return [[m.name, m.model_dump()] for m in resolve(list(maneuvers))]
 
@@ -846,12 +852,6 @@ def train(
         ``meta`` records the maneuvers with all settings, the vehicle (name and parameters),
         the base tire's :func:`tire_digest`, ``dt_scale`` and the DoE's status counts.
     """
-    from analysis.correlation import doe_omc
-    from sim.evaluation import STATUS_LABELS
-    from sim.maneuvers.catalogue import DEFAULT_MANEUVERS
-    from sim.omc import get_omc
-    from sim.tire.cv_catalogue import validate_cv_selection
-    from sim.vehicle.parameters import DEFAULT_VEHICLE
 
     car = DEFAULT_VEHICLE if vehicle is None else vehicle
     if maneuvers is None:

@@ -48,6 +48,15 @@ from typing import Any
 import numpy as np
 from scipy import optimize, stats
 
+from analysis.correlation import correlation_matrices, minimal_independent_set
+from analysis.report.figures import _new_figure, figure_png
+from analysis.sensitivity import sobol_analysis, to_json
+from sim.evaluation import evaluate
+from sim.omc import get_omc, omc_names
+from sim.tire.parameters import MFParameterBatch
+from sim.tire.tir_io import TirError, read_tir
+from sim.vehicle.parameters import DEFAULT_VEHICLE
+
 #: Leave-one-out cross-validation up to this many tires, else k-fold with k = 5.
 LOO_MAX = 30
 #: |r| above which of two OMC only the one more correlated with the rating is kept.
@@ -105,7 +114,6 @@ def load_ratings_csv(
         column, an unreadable ``.tir`` (naming the line of the CSV), or fewer than
         :data:`MIN_TIRES` rows.
     """
-    from sim.omc import get_omc
 
     p = Path(path)
     if not p.is_file():
@@ -143,11 +151,6 @@ def load_ratings_csv(
 
 
 def _simulate_tires(p, rows, omc, maneuvers, vehicle) -> tuple[np.ndarray, list[str]]:
-    from sim.evaluation import evaluate
-    from sim.omc import get_omc, omc_names
-    from sim.tire.parameters import MFParameterBatch
-    from sim.tire.tir_io import TirError, read_tir
-    from sim.vehicle.parameters import DEFAULT_VEHICLE
 
     if maneuvers is None:
         maneuvers = (list(dict.fromkeys(get_omc(n).maneuver for n in omc)) if omc
@@ -240,6 +243,7 @@ def fit_linear(X: np.ndarray, y: np.ndarray, lam: float | None = None) -> Linear
 
 
 def _ann(X: np.ndarray, seed: int):
+    # deferred: start-up: scikit-learn loads only when a meta-model is fitted
     from analysis.metamodel import make_model
 
     lo, hi = X.min(axis=0), X.max(axis=0)
@@ -249,6 +253,7 @@ def _ann(X: np.ndarray, seed: int):
 
 def fit_ann(X: np.ndarray, y: np.ndarray, seed: int = 0):
     """The meta-model's MLP pipeline fitted on the ratings (inputs scaled on the data box)."""
+    # deferred: start-up: scikit-learn loads only when a meta-model is fitted
     from analysis.metamodel import quiet_fit
 
     return quiet_fit(_ann(X, seed), X, y)
@@ -256,8 +261,10 @@ def fit_ann(X: np.ndarray, y: np.ndarray, seed: int = 0):
 
 def out_of_sample(kind: str, X: np.ndarray, y: np.ndarray, seed: int = 0) -> dict[str, Any]:
     """Leave-one-out (n ≤ :data:`LOO_MAX`) or 5-fold predictions and their figures."""
+    # deferred: start-up: scikit-learn loads only when a meta-model is fitted
     from sklearn.model_selection import KFold, LeaveOneOut
 
+    # deferred: start-up: scikit-learn loads only when a meta-model is fitted
     from analysis.metamodel import quiet_fit, regression_quality
 
     n = X.shape[0]
@@ -383,7 +390,6 @@ def rating_correlations(data: RatingData) -> list[dict[str, Any]]:
 
 def ann_sobol(model, data: RatingData, n: int = 256, seed: int = 0) -> dict[str, Any]:
     """Sobol S1/ST of the fitted ANN over the observed OMC box (the model, not the tires)."""
-    from analysis.sensitivity import sobol_analysis, to_json
 
     lo, hi = data.X.min(axis=0), data.X.max(axis=0)
     keep = hi > lo
@@ -404,7 +410,6 @@ def independent_omc(data: RatingData, correlations: list[dict[str, Any]],
                     threshold: float = REDUNDANT_R):  # fmt: skip
     """The OMC kept for the fits: no two with |r| > ``threshold`` over the tires; of a
     redundant pair the one more correlated with the rating survives."""
-    from analysis.correlation import correlation_matrices, minimal_independent_set
 
     strength = {c["omc"]: abs(c["pearson"] or 0.0) for c in correlations}
     order = sorted(data.names, key=lambda n: -strength[n])
@@ -482,7 +487,6 @@ def targets_spec(analysis: dict[str, Any]) -> dict[str, Any]:
 def ratings_png(analysis: dict[str, Any]) -> bytes:
     """Left: Pearson/Spearman of each OMC with the rating; right: out-of-sample predicted vs
     rated (both models)."""
-    from analysis.report.figures import _new_figure, figure_png
 
     fig, axes = _new_figure(1, 2, (12.0, 4.6))
     ax0, ax1 = axes[0]

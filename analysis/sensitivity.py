@@ -82,6 +82,7 @@ References
 
 from __future__ import annotations
 
+import io
 import math
 import warnings
 from collections.abc import Callable, Mapping, Sequence
@@ -90,6 +91,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.stats import norm, qmc
+
+from sim.evaluation import STATUS_LABELS, evaluate
+from sim.omc import OMC_CATALOGUE, get_omc
+from sim.tire.cv_catalogue import validate_cv_selection
+from sim.vehicle.parameters import DEFAULT_VEHICLE
 
 if TYPE_CHECKING:
     from sim.evaluation import Evaluation
@@ -462,10 +468,6 @@ def simulator_sobol(
         An OMC missing on too many base points (message with the most frequent
         reason).
     """
-    from sim.evaluation import STATUS_LABELS, evaluate
-    from sim.omc import get_omc
-    from sim.tire.cv_catalogue import validate_cv_selection
-    from sim.vehicle.parameters import DEFAULT_VEHICLE
 
     car = DEFAULT_VEHICLE if vehicle is None else vehicle
     names, lo, hi = validate_cv_selection(
@@ -562,8 +564,8 @@ def table_heatmap_png(
     NaN cells are blank and labelled ``—``; the values are written with two
     decimals in each cell when ``annotate``.
     """
-    import io
 
+    # deferred: start-up: matplotlib loads only when a figure is drawn
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -632,7 +634,6 @@ class Recommendation:
 
 
 def _default_groups(names: Sequence[str]) -> dict[str, list[str]] | None:
-    from sim.omc import OMC_CATALOGUE
 
     if not all(o in OMC_CATALOGUE for o in names):
         return None

@@ -23,17 +23,16 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from analysis.correlation import correlation_matrices, minimal_independent_set, sobol_design
+from analysis.sensitivity import recommend, saltelli_sample, sobol_analysis, to_json
+
 
 def sample(kind: str, lb: Sequence[float], ub: Sequence[float], n: int, seed: int) -> np.ndarray:
     """The designs of a study ``(rows, d)`` within ``[lb, ub]`` (catalogue SI units)."""
     lo, hi = np.asarray(lb, dtype=float), np.asarray(ub, dtype=float)
     if kind == "sensitivity":
-        from analysis.sensitivity import saltelli_sample
-
         return lo + saltelli_sample(lo.size, n, seed) * (hi - lo)
     if kind in ("correlation", "metamodel"):
-        from analysis.correlation import sobol_design
-
         return sobol_design(lo, hi, n, seed)
     raise ValueError(f"kind: unknown study '{kind}'")
 
@@ -67,8 +66,6 @@ def study_result(
     if not np.array_equal(expected, designs):
         raise ValueError("the stored designs are not the study's sample")
     if kind == "sensitivity":
-        from analysis.sensitivity import recommend, sobol_analysis, to_json
-
         res = sobol_analysis(lambda _x: omc, list(cv_names), lb, ub, n=n, seed=seed,
                              n_bootstrap=n_bootstrap, conf=conf,
                              output_names=list(omc_names))  # fmt: skip
@@ -77,6 +74,7 @@ def study_result(
         out["recommendation"] = rec.text
         return out
     if kind == "metamodel":
+        # deferred: start-up: scikit-learn loads only when a meta-model is fitted
         from analysis.metamodel import fit_metamodel
 
         mm = fit_metamodel(designs, omc, list(cv_names), list(omc_names), kind=model,
@@ -91,7 +89,6 @@ def study_result(
             "gated": [o for o in omc_names if mm.verdicts[o].accepted],
             "gate": mm.gate.to_dict(),
         }
-    from analysis.correlation import correlation_matrices, minimal_independent_set
 
     mats = correlation_matrices(omc, list(omc_names))
     chosen = minimal_independent_set(mats["spearman"], list(omc_names), threshold)

@@ -73,6 +73,10 @@ from scipy.stats import kendalltau
 
 from ga.base import DesignSpace, Objective, OptimizationResult
 from ga.factory import make_optimizer
+from sim.evaluation import evaluate
+from sim.maneuvers.runner import maneuvers_for, resolve
+from sim.omc import get_omc
+from sim.vehicle.parameters import DEFAULT_VEHICLE
 
 if TYPE_CHECKING:
     from analysis.metamodel import TrainedMetaModel
@@ -135,8 +139,6 @@ class SimulatorEvaluator:
         vehicle: VehicleParameters | None = None,
         dt_scale: float = 1.0,
     ) -> None:
-        from sim.maneuvers.runner import resolve
-        from sim.vehicle.parameters import DEFAULT_VEHICLE
 
         self.base_tire = base_tire
         self.cv_names = tuple(cv_names)
@@ -148,13 +150,11 @@ class SimulatorEvaluator:
 
     def group(self, name: str) -> str:
         """The maneuver of OMC ``name``."""
-        from sim.omc import get_omc
 
         return get_omc(name).maneuver
 
     def _specs(self, names: Sequence[str]) -> list:
         """Settings of the maneuvers ``names`` need plus the ramp steers calibrating them."""
-        from sim.maneuvers.runner import maneuvers_for
 
         return maneuvers_for(self.specs, {self.group(n) for n in names})
 
@@ -164,7 +164,6 @@ class SimulatorEvaluator:
 
     def __call__(self, X: np.ndarray, names: Sequence[str]) -> np.ndarray:
         """Simulate the rows of ``X`` through the maneuvers ``names`` need; ``(n, len(names))``."""
-        from sim.evaluation import evaluate
 
         X = np.atleast_2d(np.asarray(X, dtype=float))
         names = list(names)
@@ -306,7 +305,6 @@ def doe_omc(metamodel: TrainedMetaModel, names: Sequence[str]) -> np.ndarray:
 
 def _default_group(name: str) -> str:
     """The maneuver of a catalogue OMC, else the name itself (one group per criterion)."""
-    from sim.omc import get_omc
 
     try:
         return get_omc(name).maneuver

@@ -51,6 +51,7 @@ def pure_curves(
 
 def plot_pure_curves(curves: Mapping[str, PureCurves], path: Path, title: str = "") -> Path:
     """Three panels Fy(alpha), Fx(kappa), Mz(alpha); one line style per tire, colour per load."""
+    # deferred: start-up: matplotlib loads only when a figure is drawn
     import matplotlib
 
     matplotlib.use("Agg")

@@ -10,7 +10,9 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from analysis.tire_curves import plot_pure_curves, pure_curves
 from sim.tire import cv_catalogue as cat
+from sim.tire.tir_io import read_tir
 
 REPO = Path(__file__).resolve().parents[1]
 TEMPLATE = REPO / "docs" / "templates" / "tire.md.in"
@@ -63,8 +65,6 @@ def render() -> str:
 
 def write(docs_dir: Path) -> None:
     """Write ``tire.md`` and ``img/tire_curves_mf61.png`` into ``docs_dir``."""
-    from analysis.tire_curves import plot_pure_curves, pure_curves
-    from sim.tire.tir_io import read_tir
 
     docs_dir.mkdir(parents=True, exist_ok=True)
     (docs_dir / "tire.md").write_text(render(), encoding="utf-8")

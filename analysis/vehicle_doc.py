@@ -11,6 +11,7 @@ from pathlib import Path
 
 from sim.maneuvers.catalogue import DEFAULT_MANEUVERS, MANEUVERS
 from sim.omc import OMC_CATALOGUE, omc_names
+from sim.omc.resolution import REPEATABILITY, resolution_of
 
 REPO = Path(__file__).resolve().parents[1]
 TEMPLATE = REPO / "docs" / "templates" / "maneuvers.md.in"
@@ -41,7 +42,6 @@ def maneuver_tables() -> str:
 
 def omc_table() -> str:
     """Markdown table of every OMC."""
-    from sim.omc.resolution import REPEATABILITY, resolution_of
 
     rows = [
         f"{len(OMC_CATALOGUE)} criteria. *Resolution*: the smallest difference that matters, "

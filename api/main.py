@@ -25,7 +25,11 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from api.limits import BodySizeLimit, ServerTiming
 from api.routes import catalog, health, jobs, metrics, reports, simulations, tires, ui
 from services.config import Settings, get_settings
+from services.coordinator import Coordinator
 from services.db.engine import Database
+from services.db.migrate import ensure_schema
+from services.executors import make_executor
+from services.simulation_pool import SimulationPool
 from services.spec import SpecError
 
 log = logging.getLogger("tireopt.api")
@@ -69,8 +73,6 @@ def create_app(settings: Settings | None = None, *, run_coordinator: bool | None
 
     @asynccontextmanager
     async def lifespan(app: FastAPI):
-        from services.db.migrate import ensure_schema
-        from services.simulation_pool import SimulationPool
 
         ensure_schema(settings.database_url)
         app.state.db = Database(settings.database_url)
@@ -80,9 +82,6 @@ def create_app(settings: Settings | None = None, *, run_coordinator: bool | None
         )
         coordinator = thread = None
         if run:
-            from services.coordinator import Coordinator
-            from services.executors import make_executor
-
             executor = make_executor(settings.executor, settings.workers)
             coordinator = Coordinator(app.state.db, executor, settings)
             thread = threading.Thread(target=coordinator.run_forever, name="coordinator",

@@ -103,7 +103,7 @@ def render(by_strategy: dict[str, list[dict]]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--strategies", nargs="+", default=[DEFAULT, "cmaes", "lsq", "ga"])
+    ap.add_argument("--strategies", nargs="+", default=[DEFAULT, "cmaes", "lsq", "ga", "de"])
     args = ap.parse_args(argv)
     by = {s: rows_of(s) for s in args.strategies}
     (ROOT / "docs" / "corpus-strategies.md").write_text(render(by), encoding="utf-8")

@@ -85,6 +85,8 @@ def _common(
     MFParameterBatch, list[str], list[str] | None, list[ManeuverSettings], VehicleParameters
 ]:
     """Validated inputs shared by both commands: (base, cvs, omc or None, specs, vehicle)."""
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from sim.maneuvers.catalogue import DEFAULT_MANEUVERS
     from sim.maneuvers.runner import resolve
     from sim.omc import get_omc
@@ -147,6 +149,7 @@ def _notes(caught: list[warnings.WarningMessage]) -> None:
 
 
 def _console(columns: int) -> Console:
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from rich.console import Console
 
     return Console(width=max(100, 30 + 10 * columns), highlight=False)
@@ -184,6 +187,7 @@ def sensitivity_command(
 
     Writes OUT/sobol.json, OUT/sobol.png (S_T table) and OUT/recommendation.txt.
     """
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from analysis.sensitivity import (
         SobolMissingError,
         heatmap_png,
@@ -223,6 +227,7 @@ def sensitivity_command(
     (out / "sobol.png").write_bytes(heatmap_png(res))
     (out / "recommendation.txt").write_text(rec.text, encoding="utf-8")
 
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from rich.table import Table
 
     counts = res.meta.get("status_counts", {})
@@ -275,6 +280,7 @@ def correlate_command(
     Writes OUT/correlation.json (matrices, suggested minimal set, dropped pairs,
     per-maneuver mean |r|), OUT/pearson.png and OUT/spearman.png.
     """
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from analysis.correlation import (
         correlation_matrices,
         doe_omc,
@@ -283,6 +289,8 @@ def correlate_command(
         heatmap_png,
         minimal_independent_set,
     )
+
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from sim.evaluation import STATUS_LABELS
 
     if n < 2:

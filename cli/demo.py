@@ -22,7 +22,7 @@ from cli.tire_commands import info_lines
 from sim.tire.tir_io import read_tir
 
 DEFAULT_TIRE = (
-    Path(__file__).resolve().parents[2].parent
+    Path(__file__).resolve().parents[1].parent
     / "shared"
     / "tires"
     / ("MagicFormula61_Paramerters.tir")
@@ -54,6 +54,8 @@ def demo_command(
     write_columns(out / "longitudinal_curves.csv", long_table)
     typer.echo(f"curves: {png}")
     try:
+        # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
+        # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
         from sim.tire.cv_catalogue import CATALOGUE
         from sim.tire.cv_translate import mf_to_cv
     except ImportError:  # pragma: no cover - until the CV catalogue lands
@@ -73,6 +75,8 @@ def demo_command(
 
 def _vehicle_part(batch, tire_path: Path, out: Path) -> None:
     """Default car, default maneuvers: OMC table, ``omc.json`` and the standard plots."""
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from analysis.maneuver_plots import write_standard_plots
     from sim.maneuvers.catalogue import DEFAULT_MANEUVERS
     from sim.maneuvers.runner import run_maneuvers

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -40,7 +41,6 @@ def user_errors() -> Iterator[None]:
 
 def guarded(fn: Callable) -> Callable:
     """Decorator form of :func:`user_errors` that keeps typer's signature introspection."""
-    import functools
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):

@@ -46,6 +46,8 @@ def _table(
     extra_label: str = "",
 ) -> None:
     """Print the per-OMC figures and verdicts as a rich table."""
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from rich.console import Console
     from rich.table import Table
 
@@ -65,6 +67,7 @@ def _table(
 
 
 def _check_kind(kind: str) -> None:
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from analysis.metamodel import KINDS
 
     if kind not in KINDS:
@@ -94,6 +97,7 @@ def train_command(
     Writes OUT/model.pkl (a joblib pickle: load only files you wrote) and OUT/quality.json
     (the k-fold Table VIII figures and the gate verdict per OMC).
     """
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from analysis.metamodel import train
 
     _check_kind(kind)
@@ -140,6 +144,8 @@ def check_command(
     the vehicle is the model's unless --vehicle is given. A Sobol' sequence scrambled with
     another seed gives other points than the training DoE.
     """
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from analysis.correlation import doe_omc
     from analysis.metamodel import load, out_of_sample_quality, tire_digest
     from sim.tire.tir_io import read_tir

@@ -38,6 +38,7 @@ def ratings_command(
         "set aside.")] = 0.9,
 ) -> None:  # fmt: skip
     """Correlate OMC with ratings, fit linear and ANN models, rank the OMC, propose targets."""
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from analysis.ratings import (
         RatingsError,
         analyse_ratings,
@@ -45,6 +46,8 @@ def ratings_command(
         ratings_png,
         targets_spec,
     )
+
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from services.reports import json_safe
 
     if kind not in ("linear", "mlp"):

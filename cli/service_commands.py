@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
+from pydantic import ValidationError
 
 from cli.errors import fail, guarded
 from services.config import Settings, get_settings
@@ -45,8 +46,10 @@ def serve_command(
     ] = False,
 ) -> None:
     """Run the API with the embedded coordinator and local executor."""
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     import uvicorn
 
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from api.main import create_app
 
     settings = _settings(database_url, workers)
@@ -62,6 +65,8 @@ def coordinator_command(
     workers: Annotated[int | None, typer.Option(help="Worker processes.")] = None,
 ) -> None:
     """Run the coordinator loop alone (resumes every RUNNING job where it stood)."""
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from services.coordinator import Coordinator
     from services.db.engine import Database
     from services.db.migrate import ensure_schema
@@ -110,8 +115,8 @@ def load_job_file(path: Path) -> dict:
 
 
 def _spec_or_fail(data: dict):
-    from pydantic import ValidationError
 
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from services.spec import JobSpec
 
     try:
@@ -142,6 +147,7 @@ def optimize_command(
 
 def run_console():
     """The console progress and tables go to (stderr: stdout stays for results)."""
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from rich.console import Console
 
     return Console(stderr=True)
@@ -152,8 +158,11 @@ def run_spec_locally(spec, out: Path, database_url: str | None, workers: int | N
     write ``result.json``, ``result.tir`` (a per-axle design: the front tire, and
     ``result_front.tir``, ``result_rear.tir``) and ``convergence.png`` to ``out``; exit ≠ 0
     with a one-line message unless the job COMPLETED."""
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from services.convergence_plot import write_convergence_plot
     from services.local_run import create_local_job, run_local_job
     from services.results import result_axles, result_tir_text
@@ -204,8 +213,10 @@ def run_spec_locally(spec, out: Path, database_url: str | None, workers: int | N
 
 
 def _print_table(console, result: dict) -> None:
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from rich.table import Table
 
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from sim.omc import get_omc
 
     t = Table(title=f"best Err {result['best_error']:.4g} %  ({result['stop_reason']})")
@@ -239,6 +250,8 @@ def keys_create_command(
     database_url: DbOption = None,
 ) -> None:
     """Create an API key for USER; it is printed once and stored hashed."""
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from services.db.engine import Database
     from services.db.migrate import ensure_schema
     from services.security import create_key
@@ -258,6 +271,8 @@ def keys_list_command(
     database_url: DbOption = None,
 ) -> None:
     """List the API keys (prefix, user, created, revoked); the secrets are never stored."""
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from services.db.engine import Database
     from services.db.migrate import ensure_schema
     from services.security import list_keys
@@ -285,6 +300,8 @@ def keys_revoke_command(
     database_url: DbOption = None,
 ) -> None:
     """Revoke an API key at once (its next request is 401)."""
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from services.db.engine import Database
     from services.db.migrate import ensure_schema
     from services.security import revoke_key
@@ -307,6 +324,7 @@ def db_upgrade_command(
     revision: Annotated[str, typer.Option(help="Target revision.")] = "head",
 ) -> None:
     """Migrate the database schema to REVISION (default: the newest)."""
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from services.db.migrate import current_revision, upgrade
 
     url = _settings(database_url).database_url
@@ -333,6 +351,8 @@ def worker_command(
     n = concurrency or settings.workers
     if n < 1:
         fail(f"--concurrency: must be >= 1 (got {n})")
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from worker.app import app
     from worker.tasks import worker_id
 
@@ -352,6 +372,8 @@ def workers_command(
     timeout: Annotated[float, typer.Option(help="Seconds to wait for replies.")] = 2.0,
 ) -> None:
     """List the live Celery workers (name, processes, tasks done)."""
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from services.executors.celery import worker_stats
     from worker.app import app
 

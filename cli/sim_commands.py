@@ -87,6 +87,7 @@ def simulate_command(
     values = {n: values[n] for n in selected}
     written = []
     if plots is not None:
+        # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
         from analysis.maneuver_plots import write_standard_plots
 
         plots.mkdir(parents=True, exist_ok=True)

@@ -91,6 +91,8 @@ def cvs_command(
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
 ) -> None:
     """The characteristic values (CVs) of a tire, at its nominal load and speed."""
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from sim.tire.cv_catalogue import CATALOGUE
     from sim.tire.cv_translate import mf_to_cv
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import time
 from pathlib import Path
 from typing import Annotated
@@ -44,6 +45,8 @@ CvsOption = Annotated[
 
 def _cvs_option(cvs: str | None) -> tuple[str, ...] | None:
     """The design CVs of ``--cvs`` (None: the validation's); a one-line error naming the CV."""
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from analysis.validation.case import FULL_CVS
     from sim.tire.cv_catalogue import validate_cv_selection
 
@@ -69,6 +72,7 @@ def _cvs_option(cvs: str | None) -> tuple[str, ...] | None:
 def _optimizer_option(strategy: str | None, settings: str | None, quick: bool) -> dict | None:
     """The ``optimizer`` of a validation from ``--strategy`` / ``--settings`` (None: the
     validation's default); one-line errors naming the option."""
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from analysis.validation.case import default_optimizer
 
     if strategy is None:
@@ -90,6 +94,8 @@ def _optimizer_option(strategy: str | None, settings: str | None, quick: bool) -
 
 def _check_strategy(strategy: str, settings: dict) -> None:
     """Refuse an unknown strategy or bad settings before anything is simulated."""
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from ga.base import SettingsError
     from ga.factory import validated_settings
 
@@ -110,6 +116,7 @@ def _vehicle_dict(path: Path | None, what: str = "--vehicle") -> dict | str:
     """A vehicle JSON file as the spec's ``vehicle`` field (validated; errors name the field)."""
     if path is None:
         return "default"
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from sim.vehicle.parameters import vehicle_parameters
 
     try:
@@ -126,6 +133,7 @@ def _vehicle_dict(path: Path | None, what: str = "--vehicle") -> dict | str:
 
 
 def _spec(data: dict):
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from cli.service_commands import _spec_or_fail
 
     return _spec_or_fail(data)
@@ -133,6 +141,7 @@ def _spec(data: dict):
 
 def _write_json(path: Path, data: dict) -> None:
     """Strict JSON (numpy scalars as numbers, NaN/inf as null)."""
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from services.reports import json_safe
 
     text = json.dumps(json_safe(data), indent=2, allow_nan=False)
@@ -141,6 +150,7 @@ def _write_json(path: Path, data: dict) -> None:
 
 def _warn_dialects(path: Path, text: str) -> None:
     """Print the dialect rules the reader applied (sim.tire.tir_dialect) to stderr."""
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from sim.tire.tir_io import TirError, parse_tir
 
     try:
@@ -164,6 +174,7 @@ def validation_verdict(result: dict, maneuver_errors: dict, signal_nrms: dict,
     error < 1 % **and** every signal NRMS within tolerance; plus what the OMC could identify.
 
     ``summary`` says in one phrase which condition failed first."""
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from analysis.validation.compare import NRMS_TOLERANCE
 
     total = result.get("best_error")
@@ -194,7 +205,6 @@ def validation_verdict(result: dict, maneuver_errors: dict, signal_nrms: dict,
 
 
 def _finite_or_none(x: float | None) -> float | None:
-    import math
 
     return None if x is None or not math.isfinite(x) else float(x)
 
@@ -235,6 +245,8 @@ def validate_command(
     Writes DIR/result.json (the keys of `tireopt optimize` plus maneuver_errors and
     signal_nrms), DIR/report.html, DIR/report.json, DIR/result.tir and DIR/convergence.png.
     """
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from analysis.validation.case import validation_spec
     from analysis.validation.compare import NRMS_TOLERANCE
     from cli.service_commands import run_console, run_spec_locally
@@ -317,6 +329,8 @@ def compensate_command(
     the modified vehicle's error against the baseline before and after), DIR/result.tir,
     DIR/report.html and DIR/report.json.
     """
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
+    # deferred: CLI start-up: a command's dependencies load when it runs, not for tireopt --help
     from analysis.validation.compensation import compensation_spec, unchanged_error
     from cli.service_commands import run_console, run_spec_locally
     from services.reports import build_job_report

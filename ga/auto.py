@@ -48,6 +48,10 @@ from ga.base import (
     Optimizer,
     SettingsError,
 )
+from ga.cmaes import CMAESSettings
+from ga.factory import largest_generation, make_optimizer, optimizer_from_json, validated_settings
+from ga.least_squares import LeastSquaresOptimizer, LSQSettings, sobol_start
+from ga.settings import GASettings
 from ga.stopping import StopSettings, json_floats, stop_reason, unjson_floats
 
 Phase = Literal["start", "global", "local"]
@@ -91,9 +95,6 @@ class AutoSettings(StopSettings):
 
     @model_validator(mode="after")
     def _inner_settings(self) -> Self:
-        from ga.cmaes import CMAESSettings
-        from ga.least_squares import LSQSettings
-        from ga.settings import GASettings
 
         inner = GASettings if self.global_strategy == "ga" else CMAESSettings
         for label, cls, data, own in (
@@ -185,7 +186,6 @@ class AutoOptimizer(Optimizer):
 
     @classmethod
     def largest_generation(cls, settings: AutoSettings, dim: int) -> int:
-        from ga.factory import largest_generation, validated_settings
 
         inner = settings.global_strategy
         g = largest_generation(inner, validated_settings(inner, settings.global_settings), dim)
@@ -213,7 +213,6 @@ class AutoOptimizer(Optimizer):
 
     # ------------------------------------------------------------------ phases
     def _global_optimizer(self, x0: np.ndarray | None) -> Optimizer:
-        from ga.factory import make_optimizer
 
         s = self.settings
         own: dict = {"max_generations": s.global_generations, "target_error": s.target_error}
@@ -224,7 +223,6 @@ class AutoOptimizer(Optimizer):
 
     def _local_optimizer(self, reason: str) -> None:
         """Hand over: least squares from the best distinct designs (module docstring)."""
-        from ga.least_squares import LeastSquaresOptimizer
 
         s = self.settings
         if self.archive_u.shape[0]:
@@ -274,8 +272,6 @@ class AutoOptimizer(Optimizer):
             raise RuntimeError(f"ask: the run has stopped ({self.stop_reason})")
         if self._pending is None:
             if self.phase == "start":
-                from ga.least_squares import sobol_start
-
                 u = sobol_start(self.space.dim, self.settings.init_samples, self.seed)
                 self._pending = self.space.from_unit(u)
             else:
@@ -354,7 +350,6 @@ class AutoOptimizer(Optimizer):
     @classmethod
     def from_state(cls, state: dict) -> Self:
         """Restore from :meth:`state` exactly (continues bit-identically)."""
-        from ga.factory import optimizer_from_json
 
         opt = cls._restored(state, cls.settings_type)
         opt.phase = state["phase"]

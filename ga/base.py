@@ -394,6 +394,7 @@ class Optimizer(ABC):
         """The run's bookkeeping in a state: generation, evaluations, history, stop reason,
         clock, and (``best``: strategies that keep it with :meth:`_keep_best`) the best
         design so far."""
+        # deferred: import cycle: ga.stopping imports ga.base
         from ga.stopping import json_floats
 
         out = {"generation": self.generation, "evaluations": self.evaluations}
@@ -409,6 +410,7 @@ class Optimizer(ABC):
     def _restored(cls, state: dict, settings_type: type, best: bool = True) -> Self:
         """A fresh optimizer from a state's setup part, with its bookkeeping restored
         (:meth:`_setup_state`, :meth:`_progress_state`); the strategy restores the rest."""
+        # deferred: import cycle: ga.stopping imports ga.base
         from ga.stopping import unjson_floats
 
         if state.get("strategy", cls.strategy) != cls.strategy:

@@ -11,12 +11,16 @@ Layers, lowest first; a package may import only the packages listed for it (and 
     cli        the command line, above everything    services, api, worker, analysis, sim, ga
 
 Every import counts, at module level or inside a function (a function-level import hides a
-back-edge from a reader, not from this check). ``tests/``, ``benchmarks/``, ``scripts/``,
+back-edge from a reader, not from this check). And an import inside a function must say why
+it is there: a ``# deferred: <reason>`` comment above it in the same function (start-up
+time — matplotlib, scikit-learn, celery load only when used, the CLI loads a command's
+dependencies only when it runs — or an import cycle). ``tests/``, ``benchmarks/``, ``scripts/``,
 ``migrations/`` and ``corpus/`` are outside the contract. ``make test`` runs it
 (``tests/test_layers.py``), which also checks that it fails when a back-edge is added.
 
 Run: ``python scripts/check_layers.py [ROOT]`` — exit status 1 and one line per violation
-(``file:line: analysis imports services (services.spec)``).
+(``file:line: analysis imports services (services.spec)``, ``file:line: import inside a
+function without a '# deferred:' reason (matplotlib)``).
 """
 
 from __future__ import annotations
@@ -60,9 +64,34 @@ def violations(root: Path) -> list[str]:
     return out
 
 
+def undeclared_deferred(root: Path) -> list[str]:
+    """``file:line: …`` for every import inside a function with no ``# deferred:`` comment
+    above it in that function."""
+    out = []
+    for package in ALLOWED:
+        for path in sorted((root / package).rglob("*.py")):
+            text = path.read_text(encoding="utf-8")
+            lines = text.splitlines()
+            for fn in ast.walk(ast.parse(text, str(path))):
+                if not isinstance(fn, ast.FunctionDef | ast.AsyncFunctionDef):
+                    continue
+                inner = {n for f in ast.walk(fn) if f is not fn
+                         and isinstance(f, ast.FunctionDef | ast.AsyncFunctionDef)
+                         for n in ast.walk(f)}  # fmt: skip
+                for node in ast.walk(fn):
+                    if node in inner or not isinstance(node, ast.Import | ast.ImportFrom):
+                        continue
+                    above = lines[fn.lineno - 1 : node.lineno - 1]
+                    if not any(x.strip().startswith("# deferred:") for x in above):
+                        what = ", ".join(_imported(node)) or "a relative import"
+                        out.append(f"{path.relative_to(root)}:{node.lineno}: import inside a "
+                                   f"function without a '# deferred:' reason ({what})")  # fmt: skip
+    return out
+
+
 def main(argv: list[str]) -> int:
     root = Path(argv[1]) if len(argv) > 1 else Path(__file__).resolve().parents[1]
-    found = violations(root)
+    found = violations(root) + undeclared_deferred(root)
     for line in found:
         print(line)
     return 1 if found else 0

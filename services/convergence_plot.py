@@ -27,6 +27,7 @@ def _mark_phases(ax, generations: list[dict]) -> None:
 def write_convergence_plot(generations: list[dict], path: Path, title: str = "") -> Path:
     """PNG of ``[{number, best_error, median_error, size}]``: Err [%] (log) and population;
     a composite strategy's phases and least-squares starts as labelled vertical lines."""
+    # deferred: start-up: matplotlib loads only when a figure is drawn
     import matplotlib
 
     matplotlib.use("Agg")

@@ -23,6 +23,11 @@ from typing import Any
 import numpy as np
 
 from services.states import IndividualStatus
+from sim.evaluation import STATUS_OK, evaluate
+from sim.maneuvers.runner import maneuvers_for, resolve
+from sim.omc import get_omc
+from sim.tire.parameters import MFParameterBatch
+from sim.vehicle.parameters import VehicleParameters
 
 #: Simulation inputs per job id, most recently used last.
 _CACHE: OrderedDict[str, Any] = OrderedDict()
@@ -79,9 +84,6 @@ def simulation_inputs(job_id: str, context: dict) -> SimulationInputs:
     if hit is not None:
         _CACHE.move_to_end(job_id)
         return hit
-    from sim.maneuvers.runner import resolve
-    from sim.tire.parameters import MFParameterBatch
-    from sim.vehicle.parameters import VehicleParameters
 
     inputs = SimulationInputs(
         base=MFParameterBatch.from_dict(context["base_tire"]["parameters"]),
@@ -118,9 +120,6 @@ def _evaluate_scope(
 ) -> tuple[np.ndarray, list, np.ndarray]:
     """``(status, reasons, omc)`` of ``sim.evaluate`` for the OMC ``names`` only, scattered
     into the job's OMC columns (NaN elsewhere)."""
-    from sim.evaluation import evaluate
-    from sim.maneuvers.runner import maneuvers_for
-    from sim.omc import get_omc
 
     if names == inp.omc:
         ev = evaluate(x, inp.base, inp.vehicle, inp.maneuvers, inp.omc, cv_names=inp.cv_names)
@@ -178,7 +177,6 @@ def evaluate_batch(request: BatchRequest) -> BatchResult:
     exception anywhere (a bug, an import error, memory) is no such result: the batch comes
     back with ``error`` set and no rows.
     """
-    from sim.evaluation import STATUS_OK
 
     t0 = time.perf_counter()
     worker = f"{os.uname().nodename}:{os.getpid()}"
@@ -210,10 +208,6 @@ def evaluate_batch(request: BatchRequest) -> BatchResult:
 
 def simulate_tire_omc(context: dict, which: str = "target_tire") -> tuple[list, list[str]]:
     """OMC of the context's target tire (``targets_from_tire``) and the missing reasons."""
-    from sim.evaluation import evaluate
-    from sim.maneuvers.runner import resolve
-    from sim.tire.parameters import MFParameterBatch
-    from sim.vehicle.parameters import VehicleParameters
 
     tire = MFParameterBatch.from_dict(context[which]["parameters"])
     ev = evaluate(

@@ -9,7 +9,8 @@ from sqlalchemy.orm import Session
 
 from services.config import Settings
 from services.db.events import append_event
-from services.db.models import Job, User, utcnow
+from services.db.models import Job, utcnow
+from services.db.owner_lock import lock_owner
 from services.spec import JobSpec, resolve_spec
 from services.states import JobStatus
 from services.tires import tire_lookup
@@ -51,12 +52,6 @@ def create_job(session: Session, owner_id: int, spec: JobSpec, settings: Setting
     session.flush()
     append_event(session, job.id, "status", {"status": JobStatus.QUEUED})
     return job
-
-
-def lock_owner(session: Session, owner_id: int) -> None:
-    """``SELECT … FOR UPDATE`` on the user's row: the user's quota checks and inserts in
-    concurrent transactions run one after the other (a no-op lock on SQLite)."""
-    session.execute(select(User.id).where(User.id == owner_id).with_for_update()).one()
 
 
 def get_job(session: Session, owner_id: int, job_id: str) -> Job | None:

@@ -20,11 +20,15 @@ import numpy as np
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
+from analysis.tire_curves import pure_curves
+from analysis.validation.compare import curve_loads, rising_branch
 from services.db.models import Individual, Job
 from services.results import best_axle_parameters, omc_table
 from services.states import IndividualStatus
 from sim.axle_designs import TireSet
+from sim.maneuvers.runner import run_maneuvers
 from sim.tire.parameters import MFParameterBatch
+from sim.vehicle.parameters import VehicleParameters
 
 #: Slip angles [deg] of the tire curves (pure slip).
 CURVE_ALPHA_DEG = np.linspace(-15.0, 15.0, 61)
@@ -68,8 +72,6 @@ def tire_curves(tire: MFParameterBatch, loads: tuple[float, ...] | None = None) 
     Returns ``{loads [N], alpha [rad], alpha_deg [deg], kappa [-], fy [N], fx [N],
     mz [N m]}``; ``fy``/``fx``/``mz`` hold one list per load.
     """
-    from analysis.tire_curves import pure_curves
-    from analysis.validation.compare import curve_loads
 
     c = pure_curves(tire, loads or curve_loads(tire), CURVE_ALPHA_DEG, CURVE_KAPPA)
     return {
@@ -93,8 +95,6 @@ def ramp_steer_curves(
     ``{ay [m/s²], beta [rad], delta_h [rad]}`` on :data:`RAMP_POINTS` a_y values; empty lists
     when the run failed before a rising branch of two points.
     """
-    from analysis.validation.compare import rising_branch
-    from sim.maneuvers.runner import run_maneuvers
 
     groups: dict[tuple, list[str]] = {}
     for label, t in tires.items():
@@ -155,11 +155,9 @@ def job_curves(context: dict, best_cvs: Mapping[str, float] | None) -> dict:
     Takes plain data (the job's context and the best individual's CVs), so the caller can
     close its database transaction before these simulations run.
     """
-    from sim.vehicle.parameters import VehicleParameters
 
     vehicle = VehicleParameters.model_validate(context["vehicle"])
     ramp = dict(dict(context.get("maneuvers") or []).get("ramp_steer") or {})
-    from analysis.validation.compare import curve_loads
 
     tires = job_tires(context, best_cvs)
     loads = curve_loads(tires.get("target", tires["base"]))  # the same loads for every tire

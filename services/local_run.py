@@ -18,6 +18,13 @@ from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from services.config import Settings
+from services.coordinator import Coordinator
+from services.db.engine import Database
+from services.db.migrate import ensure_schema
+from services.db.models import Generation, Job, User
+from services.executors import make_executor
+from services.jobs import create_job
+from services.security import create_key
 from services.spec import JobSpec
 
 
@@ -41,7 +48,6 @@ def generation_rows(session: Session, job_id: str) -> list[dict]:
     ``best_error``/``median_error`` are the method's Err [%] of that generation's individuals;
     ``mutation_rate`` is the GA's rate that produced the generation (None for other strategies).
     """
-    from services.db.models import Generation
 
     rows = session.scalars(
         select(Generation)
@@ -57,8 +63,6 @@ def generation_rows(session: Session, job_id: str) -> list[dict]:
 
 
 def _cli_user_id(session: Session) -> int:
-    from services.db.models import User
-    from services.security import create_key
 
     user = session.scalars(select(User).where(User.name == "cli")).first()
     if user is None:
@@ -73,9 +77,6 @@ def create_local_job(spec: JobSpec, settings: Settings):
     Raises :class:`services.spec.SpecError` for a spec the service would reject (422);
     nothing is written then. The running-jobs quota does not apply (one local user).
     """
-    from services.db.engine import Database
-    from services.db.migrate import ensure_schema
-    from services.jobs import create_job
 
     ensure_schema(settings.database_url)
     db = Database(settings.database_url)
@@ -102,9 +103,6 @@ def run_local_job(
     called after each generation, ``on_failure(job_id, {generation, error, retry})`` at once
     when a batch raised. The database is disposed of afterwards.
     """
-    from services.coordinator import Coordinator
-    from services.db.models import Job
-    from services.executors import make_executor
 
     executor = make_executor(settings.executor, settings.workers)
     t0 = time.perf_counter()

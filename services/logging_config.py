@@ -153,6 +153,7 @@ def install_celery_hook(
     Celery then installs no handler of its own and does not redirect stdout into the logger.
     The returned receiver is kept referenced by the signal (``weak=False``).
     """
+    # deferred: start-up: celery loads only in a worker
     from celery.signals import setup_logging
 
     def _receiver(**_kwargs: Any) -> None:

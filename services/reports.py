@@ -12,9 +12,23 @@ CV identification (:mod:`analysis.report.html`).
 
 from __future__ import annotations
 
+import math
+import os
 import platform
 from dataclasses import dataclass
 
+import numpy as np
+
+from analysis.report.figures import convergence_png, maneuver_pngs, tire_curves_png
+from analysis.report.html import render_report
+from analysis.validation.compare import (
+    NRMS_TOLERANCE,
+    cv_identification,
+    maneuver_errors,
+    signal_nrms,
+    simulate_pair,
+    tire_curve_distance,
+)
 from sim.axle_designs import AXLES, TireSet, split_label
 from sim.tire.parameters import MFParameterBatch
 from sim.vehicle.parameters import VehicleParameters
@@ -30,7 +44,6 @@ class JobReport:
 
     def rerender(self) -> JobReport:
         """The report again after ``data`` was amended (e.g. a verdict added)."""
-        from analysis.report.html import render_report
 
         self.html = render_report(self.data, self.images)
         return self
@@ -52,7 +65,6 @@ def found_tire(context: dict, result: dict) -> TireSet:
 
 
 def _tire_curve_rows(reference: MFParameterBatch, found: TireSet) -> dict[str, float]:
-    from analysis.validation.compare import tire_curve_distance
 
     if not isinstance(found, tuple):
         return tire_curve_distance(reference, found)
@@ -63,7 +75,6 @@ def _tire_curve_rows(reference: MFParameterBatch, found: TireSet) -> dict[str, f
 def _cv_rows(reference: MFParameterBatch, found: TireSet, context: dict) -> list[dict]:
     """:func:`analysis.validation.compare.cv_identification` of every design variable; a
     per-axle label is read off its axle's tire (a plain one off the front tire)."""
-    from analysis.validation.compare import cv_identification
 
     labels, lb, ub = context["cv_names"], context["lb"], context["ub"]
     if not isinstance(found, tuple):
@@ -79,7 +90,6 @@ def _cv_rows(reference: MFParameterBatch, found: TireSet, context: dict) -> list
 
 def comparison(context: dict, result: dict) -> dict:
     """Simulate reference and found tire; ``{runs, signals, tire_curves, cvs, labels, ...}``."""
-    from analysis.validation.compare import maneuver_errors, signal_nrms, simulate_pair
 
     base = MFParameterBatch.from_dict(context["base_tire"]["parameters"])
     target = context.get("target_tire")
@@ -132,9 +142,6 @@ def build_job_report(
     extra: dict | None = None,
 ) -> JobReport:
     """The report of a finished job (its stored spec, context, result and generations)."""
-    from analysis.report.figures import convergence_png, maneuver_pngs, tire_curves_png
-    from analysis.report.html import render_report
-    from analysis.validation.compare import NRMS_TOLERANCE
 
     cmp = comparison(context, result)
     labels = cmp["labels"]
@@ -176,9 +183,6 @@ def build_job_report(
 def json_safe(obj):
     """``obj`` with numpy scalars as Python numbers and non-finite floats as None (strict JSON:
     NaN marks a value that could not be computed, and the notes say why)."""
-    import math
-
-    import numpy as np
 
     if isinstance(obj, dict):
         return {str(k): json_safe(v) for k, v in obj.items()}
@@ -194,6 +198,5 @@ def json_safe(obj):
 
 
 def _cpus() -> int:
-    import os
 
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()

@@ -5,14 +5,15 @@ from __future__ import annotations
 import numpy as np
 
 from services.objective import criterion_errors, deviations_in_resolutions
+from sim.axle_designs import design_tires
+from sim.tire.parameters import MFParameterBatch
+from sim.tire.tir_io import format_tir, parse_tir
 
 
 def best_axle_parameters(context: dict, cvs: list[float]) -> dict[str, dict[str, float]]:
     """MF parameters (SI) of the base tire with the best CVs (``cv_to_mf``, verified):
     ``{"both": params}``, or ``{"front": ..., "rear": ...}`` for a per-axle design
     (:mod:`sim.axle_designs`)."""
-    from sim.axle_designs import design_tires
-    from sim.tire.parameters import MFParameterBatch
 
     base = MFParameterBatch.from_dict(context["base_tire"]["parameters"])
     tires, _ok, _why = design_tires(np.asarray([cvs], dtype=float), base, context["cv_names"])
@@ -128,7 +129,6 @@ def result_tir_text(context: dict, result: dict, axle: str = "both") -> str:
     ValueError
         ``axle`` names an axle the result has no tire for.
     """
-    from sim.tire.tir_io import format_tir, parse_tir
 
     by_axle = result.get("mf_parameters_by_axle")
     if axle == "both":

@@ -9,7 +9,7 @@ import secrets
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from services.db.models import ApiKey, User
+from services.db.models import ApiKey, User, utcnow
 
 KEY_PREFIX = "to_"  #: every key starts with this (recognisable in secret scanners)
 
@@ -64,7 +64,6 @@ def list_keys(session: Session, user_name: str | None = None) -> list[dict]:
 def revoke_key(session: Session, prefix: str) -> bool:
     """Revoke the key whose lookup prefix is ``prefix`` (as ``list_keys`` shows it, with or
     without ``to_``, or the whole key); False if there is no such active key."""
-    from services.db.models import utcnow
 
     lookup = prefix.strip().removeprefix(KEY_PREFIX).split("_", 1)[0]
     row = session.scalars(

@@ -28,6 +28,14 @@ from dataclasses import dataclass
 from multiprocessing.connection import Connection
 from typing import Any
 
+from services.evaluation import describe_exception
+from services.executors.process_setup import init_simulation_process
+from sim.evaluation import STATUS_LABELS, evaluate
+from sim.maneuvers.runner import resolve
+from sim.tire.parameters import MFParameterBatch
+from sim.tire.tir_defaults import MF_DEFAULTS
+from sim.vehicle.parameters import DEFAULT_VEHICLE, VehicleParameters
+
 
 class SimulationTimeoutError(Exception):
     """The simulation did not finish within the wall-clock limit (its process was killed)."""
@@ -54,10 +62,6 @@ class SimulationInput:
 
 def run_simulation(inp: SimulationInput) -> dict:
     """``{omc, values, status, reasons}`` of the tires through the maneuvers (one batch)."""
-    from sim.evaluation import STATUS_LABELS, evaluate
-    from sim.maneuvers.runner import resolve
-    from sim.tire.parameters import MFParameterBatch
-    from sim.vehicle.parameters import DEFAULT_VEHICLE, VehicleParameters
 
     vehicle = DEFAULT_VEHICLE if inp.vehicle is None else VehicleParameters(**inp.vehicle)
     ev = evaluate(MFParameterBatch.from_dicts(inp.tires), None, vehicle,
@@ -77,7 +81,6 @@ READY_TIMEOUT_S = 600.0
 def warm_up() -> None:
     """One small simulation of a neutral MF 6.1 tire (the MFeval defaults) through straight
     running and a calibrated step steer: the kernels every simulation uses are compiled."""
-    from sim.tire.tir_defaults import MF_DEFAULTS
 
     tire = {**MF_DEFAULTS, "FITTYP": 61.0, "FNOMIN": 4000.0, "UNLOADED_RADIUS": 0.3}
     run_simulation(SimulationInput([tire], None, [("straight_running", {}), ("step_steer", {})],
@@ -87,8 +90,6 @@ def warm_up() -> None:
 def _serve(conn: Connection, parent_pid: int) -> None:
     """A simulation process: warm up, say so, then answer ``SimulationInput`` s on ``conn``
     until it closes."""
-    from services.evaluation import describe_exception
-    from services.executors.process_setup import init_simulation_process
 
     init_simulation_process(parent_pid)
     try:

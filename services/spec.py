@@ -26,7 +26,7 @@ from pydantic import (
     model_validator,
 )
 
-from ga.base import DesignSpace, SettingsError
+from ga.base import RANGE_FLOOR_RESOLUTIONS, DesignSpace, SettingsError
 from ga.factory import (
     STRATEGIES,
     largest_generation,
@@ -35,15 +35,18 @@ from ga.factory import (
     surrogate_assist,
     validated_settings,
 )
+from services.config import get_settings
 from sim.axle_designs import axle_columns, axle_label
 from sim.maneuvers.catalogue import (
     DEFAULT_MANEUVERS,
     MANEUVERS,
     ManeuverSettings,
     maneuver_settings,
+    steps_per_design,
 )
 from sim.omc import get_omc, omc_names
-from sim.tire.cv_catalogue import get_cv
+from sim.omc.resolution import resolutions_at
+from sim.tire.cv_catalogue import get_cv, tire_size
 from sim.tire.tir_io import TirError, parse_tir
 from sim.vehicle.parameters import vehicle_parameters
 
@@ -202,7 +205,6 @@ class DesignVariable(_Strict):
         """``(lb, ub)``: the given ones, the omitted ones the catalogue's default for the
         ``base`` tire's parameters (FNOMIN, UNLOADED_RADIUS; ``None``: the reference size).
         Raises ValueError naming the CV if a given bound and a default one cross."""
-        from sim.tire.cv_catalogue import tire_size
 
         dlb, dub = get_cv(self.cv).bounds_for(*tire_size(base))
         lb = dlb if self.lb is None else self.lb
@@ -228,6 +230,7 @@ class GateSpec(_Strict):
     max_missing_frac: float = Field(default=0.1, ge=0, le=1)
 
     def quality_gate(self):
+        # deferred: start-up: scikit-learn loads only when a meta-model is fitted
         from analysis.metamodel import QualityGate
 
         d = self.model_dump()
@@ -500,12 +503,10 @@ class JobSpec(_Strict):
     def steps_per_design(self) -> int:
         """Integration steps of one design through the job's maneuvers, the calibration ramp
         steers included (an upper bound: :func:`sim.maneuvers.catalogue.steps_per_design`)."""
-        from sim.maneuvers.catalogue import steps_per_design
 
         return steps_per_design([m.validated() for m in self.maneuvers])
 
     def _check_cost_of(self, designs: int, field: str, what: str) -> None:
-        from services.config import get_settings
 
         caps = get_settings()
         runs = designs * len(self.maneuvers)
@@ -636,8 +637,6 @@ def normalisation_of(names: list[str], targets: list[float]) -> dict:
     """The objective's resolution-based normalisation (ADR 0018): each criterion's resolution
     at its target (:mod:`sim.omc.resolution`), the range floor ``k``, and each criterion's
     maneuver (a dropped criterion's weight goes to the rest of its maneuver)."""
-    from ga.base import RANGE_FLOOR_RESOLUTIONS
-    from sim.omc.resolution import resolutions_at
 
     return {"resolutions": resolutions_at(names, targets).tolist(),
             "range_floor": RANGE_FLOOR_RESOLUTIONS,

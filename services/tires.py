@@ -10,6 +10,7 @@ from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 
 from services.db.models import Tire
+from services.db.owner_lock import lock_owner
 from services.live import tire_curves
 from services.spec import parse_tire_text
 from sim.tire.cv_catalogue import cv_names, get_cv
@@ -28,7 +29,6 @@ def create_tire(
     """Parse and store a ``.tir`` text; SpecError naming the line if it does not parse,
     :class:`TireQuotaError` if the owner already stores ``max_tires`` (checked after locking
     the owner's row, so concurrent uploads cannot both pass)."""
-    from services.jobs import lock_owner
 
     parsed = parse_tire_text("tir", text)
     if max_tires is not None:

@@ -12,6 +12,7 @@ __all__ = ["Evaluation", "evaluate"]
 
 def __getattr__(name: str):
     if name in __all__:
+        # deferred: start-up: `import sim` loads the evaluation stack only when it is used (PEP 562)
         from sim import evaluation
 
         return getattr(evaluation, name)

@@ -1,6 +1,7 @@
 """The import contract between the top-level packages (scripts/check_layers.py): the
-repository keeps it, and the check fails — naming the file, the line and the edge — when a
-back-edge is added, at module level or hidden inside a function."""
+repository keeps it, and says why each import inside a function is there; the check fails,
+naming the file, the line and the edge, when a back-edge is added, at module level or hidden
+inside a function."""
 
 from __future__ import annotations
 
@@ -13,11 +14,25 @@ import pytest
 from tests.paths import REPO_ROOT
 
 sys.path.insert(0, str(REPO_ROOT / "scripts"))
-from check_layers import ALLOWED, violations
+from check_layers import ALLOWED, undeclared_deferred, violations
 
 
 def test_the_repository_keeps_the_import_contract():
     assert violations(REPO_ROOT) == []
+    assert undeclared_deferred(REPO_ROOT) == []
+
+
+def test_an_import_inside_a_function_needs_its_reason(tmp_path):
+    """Without a ``# deferred:`` comment above it in its function, an import inside a
+    function is reported with its file and line; with one it is not."""
+    (tmp_path / "ga").mkdir()
+    (tmp_path / "ga" / "m.py").write_text(
+        "def f():\n    import json\n    return json\n\n\n"
+        "def g():\n    # deferred: start-up: a reason\n    import json\n    return json\n"
+    )
+    assert undeclared_deferred(tmp_path) == [
+        "ga/m.py:2: import inside a function without a '# deferred:' reason (json)"
+    ]
 
 
 @pytest.mark.parametrize(

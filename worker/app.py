@@ -6,9 +6,12 @@ why each is there are documented there), with the pool processes' start-up hook.
 
 from __future__ import annotations
 
+import os
+
 from celery.signals import worker_process_init
 
 from services.executors.celery_app import DONE_CHANNEL, celery_app
+from services.executors.process_setup import init_simulation_process
 
 
 @worker_process_init.connect
@@ -17,9 +20,6 @@ def _one_thread_per_process(**_kwargs) -> None:
     process): :func:`services.executors.process_setup.init_simulation_process`. numba was
     imported by the parent (the CLI imports ``sim``), so the thread count is applied with
     ``numba.set_num_threads``, never through the environment (issue 20)."""
-    import os
-
-    from services.executors.process_setup import init_simulation_process
 
     init_simulation_process(os.getppid(), death_signal=False)
 

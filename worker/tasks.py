@@ -55,6 +55,7 @@ def notify_done(job_id: str) -> None:
     global _REDIS
     try:
         if _REDIS is None or _REDIS[0] != os.getpid():
+            # deferred: start-up: the redis client only when a batch is announced
             import redis
 
             _REDIS = (os.getpid(), redis.Redis.from_url(

@@ -52,6 +52,7 @@ def _new_figure(
     nrows: int, ncols: int, figsize: tuple[float, float], sharex: bool = False
 ) -> tuple[Figure, np.ndarray]:
     """A figure on the Agg canvas (no pyplot) with a 2-D array of axes."""
+    # deferred: start-up: matplotlib loads only when a figure is drawn
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 

@@ -72,6 +72,7 @@ from collections.abc import Callable, Mapping, Sequence
 
 from analysis.report.figures import CAPTIONS, PNG_SIGNATURE
 from analysis.validation.compare import NRMS_TOLERANCE
+from sim.omc import get_omc
 
 #: Section ids in document order.
 REPORT_SECTIONS: tuple[str, ...] = (
@@ -273,7 +274,6 @@ def _convergence(data: Mapping, images: Mapping[str, bytes]) -> str | None:
 
 def _omc_display(name: str) -> tuple[str, Callable[[float], float]]:
     """Display unit and SI -> display conversion of an OMC (SI as is if unknown)."""
-    from sim.omc import get_omc
 
     try:
         d = get_omc(name)

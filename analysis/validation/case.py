@@ -37,11 +37,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+import sim
 from sim.maneuvers.catalogue import maneuver_settings
 from sim.omc import get_omc
+from sim.tire.cv_catalogue import cv_names
+from sim.tire.cv_translate import cv_to_mf, mf_to_cv, neutral_base
 from sim.tire.parameters import MFParameterBatch
 from sim.tire.tir_io import TirFile, format_tir, parse_tir
-from sim.vehicle.parameters import VehicleParameters
+from sim.vehicle.parameters import VehicleParameters, vehicle_parameters
 
 #: ISO 4138 ramp steer, ISO 7401 single sine, step steer and swept sine, straight braking.
 VALIDATION_MANEUVERS: tuple[str, ...] = (
@@ -158,7 +161,6 @@ def reference_criteria(
 
     Weights ``1/n_g`` per maneuver ``g`` over the kept criteria (module docstring).
     """
-    import sim
 
     ev = sim.evaluate(real, vehicle=vehicle, maneuvers=list(maneuvers))
     names, values, dropped = [], [], {}
@@ -182,7 +184,6 @@ def neutral_base_text(real: TirFile) -> str:
 
     The real file's comments are not carried over.
     """
-    from sim.tire.cv_translate import neutral_base
 
     neutral = neutral_base(real.to_batch())
     changed = {k: float(v[0]) for k, v in neutral.values.items()}
@@ -211,7 +212,6 @@ def validation_spec(
     Targets are given as ``targets_from_tire`` (the real tire in the job's context, so that
     the job's report can overlay it; the optimizer receives only the target values).
     """
-    from sim.vehicle.parameters import vehicle_parameters
 
     real_tir = parse_tir(real_text)
     car = vehicle_parameters(vehicle)
@@ -252,8 +252,6 @@ def clone_on_base(
     ``exclude``; those it has no value of are left out) translated onto ``base``: the floor of
     a design set (ADR 0009). Returns the parameters, the CVs carried, and the translation's
     reason if it was infeasible (else ``""``)."""
-    from sim.tire.cv_catalogue import cv_names
-    from sim.tire.cv_translate import cv_to_mf, mf_to_cv
 
     names = [n for n in (cv_names(real.version) if names is None else names)
              if n not in exclude]  # fmt: skip

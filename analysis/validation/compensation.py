@@ -23,10 +23,13 @@ from __future__ import annotations
 
 import numpy as np
 
+import sim
 from analysis.validation.case import reference_criteria
+from ga.base import Objective
 from sim.tire.cv_catalogue import default_bounds, get_cv
 from sim.tire.cv_translate import mf_to_cv
 from sim.tire.tir_io import parse_tir
+from sim.vehicle.parameters import vehicle_parameters
 
 #: Steady state (ramp steer), transient (step steer) and the single sine.
 COMPENSATION_MANEUVERS: tuple[str, ...] = ("ramp_steer", "step_steer", "single_sine")
@@ -83,7 +86,6 @@ def compensation_spec(
 ) -> tuple[dict, dict]:
     """The job spec for the modified vehicle, and ``{'names', 'values', 'weights', 'dropped'}``
     of the baseline's criteria (the targets)."""
-    from sim.vehicle.parameters import vehicle_parameters
 
     base_car = vehicle_parameters(baseline)
     crit = reference_criteria(parse_tir(tire_text).to_batch(), base_car, COMPENSATION_MANEUVERS)
@@ -107,9 +109,6 @@ def compensation_spec(
 def unchanged_error(tire_text: str, modified: dict, omc_table: list[dict]) -> tuple[float, dict]:
     """Err [%] of the unchanged tire on the modified vehicle against the baseline targets,
     with the job's ranges and weights (from the result's ``omc_table``), and its OMC."""
-    import sim
-    from ga.base import Objective
-    from sim.vehicle.parameters import vehicle_parameters
 
     names = [r["omc"] for r in omc_table]
     ev = sim.evaluate(parse_tir(tire_text).to_batch(), vehicle=vehicle_parameters(modified),

@@ -37,6 +37,7 @@ from api.schemas import (
 from services.db.events import events_after
 from services.db.models import Generation, Individual, Job
 from services.jobs import QuotaError, cancel_job, create_job, get_job
+from services.live import best_individual, job_curves, live_omc_table
 from services.results import result_tir_text
 from services.spec import JobSpec, default_max_generations
 from services.states import TERMINAL_JOB, JobStatus
@@ -323,7 +324,6 @@ async def stream_job_route(
 def get_best_route(job_id: str, user: CurrentUser, s: ReadSessionDep):
     """The evaluated individual with the lowest Err so far and its OMC table (target, value,
     error term [%]); ``individual`` is null before the first result (and for studies)."""
-    from services.live import best_individual, live_omc_table
 
     job = _owned(s, user, job_id)
     ind = best_individual(s, job)
@@ -342,7 +342,6 @@ def get_curves_route(job_id: str, user: CurrentUser, db: DatabaseDep):
     δ_H(a_y) (ISO 8855) of the base tire, the target tire (if the job has one) and the best
     tire so far, on the job's vehicle. Computed once per best individual (a few tenths of a
     second) and kept in memory."""
-    from services.live import best_individual, job_curves
 
     with db.read() as s:  # read, then simulate outside the transaction (SQLite lock)
         job = _owned(s, user, job_id)

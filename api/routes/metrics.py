@@ -199,6 +199,7 @@ class ServiceCollector:
         url = self.settings.broker_url
         if not url.startswith(("redis://", "rediss://", "unix://")):
             raise ValueError(f"queue depth: only a Redis broker is supported (got {url!r})")
+        # deferred: start-up: the broker is probed only when metrics are asked for
         import redis
         from redis.backoff import NoBackoff
         from redis.retry import Retry
@@ -220,6 +221,7 @@ class ServiceCollector:
 
     def _celery_workers(self) -> list[Metric]:
         """Live worker processes; a Celery app of our own with bounded connection attempts."""
+        # deferred: start-up: celery loads only when metrics are asked for
         from services.executors.celery import live_worker_processes
 
         n = live_worker_processes(self._celery_app(), self.timeout_s)
@@ -227,6 +229,7 @@ class ServiceCollector:
 
     def _celery_app(self) -> Any:
         if self._celery is None:
+            # deferred: start-up: the broker is probed only when metrics are asked for
             from celery import Celery
 
             app = Celery("tireopt-metrics", broker=self.settings.broker_url, set_as_current=False)

@@ -9,6 +9,7 @@ process, stopped at ``simulation_timeout_s``: 504). A user may have
 
 from __future__ import annotations
 
+import asyncio
 import threading
 from collections import Counter
 from contextlib import contextmanager
@@ -83,7 +84,6 @@ async def simulate_route(
     request: Request,
 ):  # fmt: skip
     """Simulate up to ``TIREOPT_MAX_SIMULATION_TIRES`` tires and return their OMC (SI)."""
-    import asyncio
 
     inp = await asyncio.to_thread(_inputs, body, user, db, settings)
     with _slot(user.id, settings.max_concurrent_simulations_per_user):

@@ -35,6 +35,7 @@ from sqlalchemy import exc as sa_exc
 from sqlalchemy import func, insert, or_, select, update
 from sqlalchemy.orm import Session, defer
 
+from analysis.studies import sample, study_result
 from ga.base import Optimizer, SettingsError
 from ga.factory import make_optimizer, needs_objective, optimizer_from_json
 from services.config import Settings
@@ -349,8 +350,6 @@ class Coordinator:
             values = [values[j] for j in keep]
         objective = objective_from_spec(spec, values, context["omc"])
         if spec.kind in STUDY_KINDS:  # one generation: the study's sample
-            from analysis.studies import sample
-
             x = sample(spec.kind, context["lb"], context["ub"], spec.study.n, spec.seed)
             state = json.dumps({"strategy": "study", "kind": spec.kind})
             phase = None
@@ -674,7 +673,6 @@ class Coordinator:
         Individuals get error 0 (a study has no objective; the OMC are what it reports). An
         analysis that cannot be computed (too many missing OMC) fails the job with the reason.
         """
-        from analysis.studies import study_result
 
         spec = JobSpec.model_validate(job.spec)
         for r in rows:

@@ -45,14 +45,21 @@ from __future__ import annotations
 
 import math
 from collections import OrderedDict
+from concurrent.futures import ThreadPoolExecutor
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from scipy.stats import kendalltau
 from sqlalchemy import func, select
 
+from analysis.studies import sample
+from analysis.surrogate_optimization import split_omc
 from services.db.models import Generation, Individual, Job
 from services.objective import objective_of, omc_matrix
+from services.spec import GateSpec
 from services.states import IndividualStatus
+from sim.maneuvers.runner import maneuvers_for, resolve
+from sim.omc import get_omc
 
 if TYPE_CHECKING:
     from sqlalchemy.orm import Session
@@ -74,7 +81,6 @@ CACHE_SIZE = 4
 
 def doe_designs(context: dict, seed: int) -> np.ndarray:
     """The DoE of generation 0: ``doe_size`` Sobol' points over the job's bounds (SI)."""
-    from analysis.studies import sample
 
     size = int(context["surrogate"]["doe_size"])
     return sample("metamodel", context["lb"], context["ub"], size, seed)
@@ -87,9 +93,6 @@ def top_k(settings: dict, n: int) -> int:
 
 def split(context: dict, objective_names: list[str], accepted: set[str]) -> tuple[list, list]:
     """(surrogate OMC, real OMC) of the objective for the gate's ``accepted`` OMC."""
-    from analysis.surrogate_optimization import split_omc
-    from sim.maneuvers.runner import maneuvers_for, resolve
-    from sim.omc import get_omc
 
     specs = resolve([(n, s) for n, s in context["maneuvers"]])
     groups = {n: get_omc(n).maneuver for n in objective_names}
@@ -105,8 +108,8 @@ def split(context: dict, objective_names: list[str], accepted: set[str]) -> tupl
 def fit_model(context: dict, seed: int, X: np.ndarray, Y: np.ndarray,
               cross_validate: bool) -> TrainedMetaModel:  # fmt: skip
     """The job's meta-model on DoE rows ``X`` (CVs) and ``Y`` (OMC, NaN missing)."""
+    # deferred: start-up: scikit-learn loads only when a meta-model is fitted
     from analysis.metamodel import fit_metamodel
-    from services.spec import GateSpec
 
     sur = context["surrogate"]
     return fit_metamodel(
@@ -135,7 +138,6 @@ class ModelCache:
     """
 
     def __init__(self) -> None:
-        from concurrent.futures import ThreadPoolExecutor
 
         self._models: OrderedDict[str, TrainedMetaModel] = OrderedDict()
         self._fits: dict[str, Any] = {}  # job id -> Future of a running fit
@@ -250,7 +252,6 @@ def close_check(gen: Generation, rows: list[Individual], omc: np.ndarray,
     best k decides. Passed: ``(told errors, told OMC, best real error)`` -- real for the k,
     ``Err_meta`` shifted behind the k's worst for the rest, which become MODELED. Failed (or
     undefined): None, the rest re-opened (phase ``fallback``)."""
-    from scipy.stats import kendalltau
 
     top = gen.surrogate["top"]
     in_top = set(top)

@@ -32,6 +32,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from analysis.surrogate_least_squares import (
+    MAX_DISAGREEMENT,
+    MIN_GAIN,
+    modelled_omc,
+    slope_disagreement,
+    step_gain,
+)
 from ga.factory import surrogate_assist
 from services.coordinator.surrogate import FALLBACK, JACOBIAN, MODELED, PARTIAL, REAL, _plain
 from services.objective import objective_of
@@ -69,7 +76,6 @@ def modeled_jacobian(job: Job, gen: Generation, rows: list[Individual], omc: np.
                      model: TrainedMetaModel, opt) -> np.ndarray:  # fmt: skip
     """A Jacobian generation's told OMC: the simulated real OMC, ``o_c + m(x) − m(x_c)`` for
     the surrogate OMC; the rows become MODELED with their mixed OMC and ``Err_meta``."""
-    from analysis.surrogate_least_squares import modelled_omc
 
     sur = job.context["surrogate"]["surrogate_omc"]
     names = list(job.objective["names"])
@@ -106,12 +112,6 @@ class Assist:
               model: TrainedMetaModel | None) -> dict[str, Any]:  # fmt: skip
         """After ``opt.tell``: the next generation's ``surrogate`` dict (may refresh the
         optimizer's Jacobian after a failed model-assisted step)."""
-        from analysis.surrogate_least_squares import (
-            MAX_DISAGREEMENT,
-            MIN_GAIN,
-            slope_disagreement,
-            step_gain,
-        )
 
         mine = self.gen.surrogate or {}
         trusted = bool(mine.get("trusted", True))

@@ -13,6 +13,7 @@ def make_executor(kind: str, workers: int) -> Executor:
     if kind == "local":
         return LocalExecutor(workers)
     if kind == "celery":
+        # deferred: start-up: celery loads only with TIREOPT_EXECUTOR=celery
         from services.executors.celery import CeleryExecutor
 
         return CeleryExecutor(workers)

@@ -15,6 +15,7 @@ Contract (the coordinator relies on nothing else):
 
 from __future__ import annotations
 
+import time
 from abc import ABC, abstractmethod
 
 from services.evaluation import BatchRequest, BatchResult
@@ -50,7 +51,6 @@ class Executor(ABC):
 
     def wait(self, timeout: float) -> None:
         """Block up to ``timeout`` s or until a batch completes (default: sleep)."""
-        import time
 
         time.sleep(timeout)
 

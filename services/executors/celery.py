@@ -13,6 +13,7 @@ import hashlib
 import threading
 import time
 
+from services.config import get_settings
 from services.evaluation import BatchRequest, BatchResult
 from services.executors.base import Executor
 from services.executors.celery_app import DONE_CHANNEL, celery_app
@@ -79,9 +80,8 @@ class CeleryExecutor(Executor):
         """Until a worker announces a stored batch, or ``timeout`` seconds."""
         try:
             if self._pubsub is None:
+                # deferred: start-up: the redis client only when the executor first waits
                 import redis
-
-                from services.config import get_settings
 
                 client = redis.Redis.from_url(get_settings().broker_url, socket_timeout=2,
                                               socket_connect_timeout=1)  # fmt: skip

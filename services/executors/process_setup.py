@@ -33,10 +33,16 @@ thread that does not live as long as the pool.
 
 from __future__ import annotations
 
+import ctypes
 import os
+import signal
 import sys
 import threading
 import time
+
+from threadpoolctl import threadpool_limits
+
+from services.config import get_settings
 
 #: Thread-count variables of the BLAS/OpenMP runtimes a simulation process may load.
 BLAS_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
@@ -64,12 +70,12 @@ def limit_threads(n: int = 1) -> None:
     for var in BLAS_THREAD_VARS:
         os.environ[var] = str(n)
     if "numba" in sys.modules:
+        # deferred: numba is configured only where it was imported (its import costs ~0.5 s)
         import numba
 
         numba.set_num_threads(min(n, numba.config.NUMBA_NUM_THREADS))
     else:
         os.environ["NUMBA_NUM_THREADS"] = str(n)
-    from threadpoolctl import threadpool_limits
 
     threadpool_limits(limits=n)
 
@@ -78,8 +84,6 @@ def _set_parent_death_signal() -> bool:
     """``prctl(PR_SET_PDEATHSIG, SIGKILL)`` on Linux; False where it is not available."""
     if not sys.platform.startswith("linux"):
         return False
-    import ctypes
-    import signal
 
     try:
         libc = ctypes.CDLL(None, use_errno=True)
@@ -127,8 +131,6 @@ def init_simulation_process(parent_pid: int, threads: int = 1, death_signal: boo
     limit_threads(threads)
     exit_with_parent(parent_pid, death_signal=death_signal)
     if hasattr(os, "nice"):
-        from services.config import get_settings
-
         niceness = get_settings().simulation_niceness
         if niceness:
             os.nice(niceness)

@@ -67,6 +67,7 @@ from sim.tire.cv_forward import forward
 from sim.tire.cv_inverse import invert_block
 from sim.tire.cv_pure_slip import PURE_FX, PURE_FY
 from sim.tire.parameters import MFParameterBatch
+from sim.tire.tir_defaults import MF_DEFAULTS
 
 __all__ = [
     "EPS",
@@ -270,7 +271,6 @@ def neutral_base(like: Mapping[str, float] | MFParameterBatch) -> MFParameterBat
     pressures, validity ranges, inertia) and any key ``like`` has that is not an
     MF coefficient are copied. The result has as many tires as ``like``.
     """
-    from sim.tire.tir_defaults import MF_DEFAULTS
 
     batch = like if isinstance(like, MFParameterBatch) else MFParameterBatch.from_dict(like)
     b = batch.size

@@ -33,6 +33,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from sim.tire import mf_index
+from sim.tire.mf_extras import compute_extras
 from sim.tire.mf_kernel import COEFFICIENT_FLAGS, INPUT_FLAGS, N_OUT, mf_batch
 from sim.tire.parameters import MFParameterBatch
 
@@ -244,8 +245,6 @@ def evaluate(
         limits=LimitReport(flags.reshape(shape)),
     )  # fmt: skip
     if extras:
-        from sim.tire.mf_extras import compute_extras
-
         used = cols[11]
         floor = np.maximum(used, params.view(len(shape)).FZMIN) if limits else used
         inputs = ModelInputs(

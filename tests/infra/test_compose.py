@@ -13,6 +13,7 @@ from __future__ import annotations
 import re
 import shutil
 import subprocess
+import tomllib
 
 import pytest
 import yaml
@@ -198,10 +199,16 @@ def test_dockerfile() -> None:
     instructions = [(i[0], i[1] if len(i) > 1 else "") for i in instructions if i[0] != "#"]
     assert instructions[0] == ("FROM", "python:3.11-slim")
     # the package at the tested versions: the lock as constraints (ADR 0016)
-    assert any(k == "RUN" and "pip install --constraint requirements.lock ." in v
-               for k, v in instructions)  # fmt: skip
+    assert any(k == "RUN" and 'pip install --constraint requirements.lock ".[service,distributed]"'
+               in v for k, v in instructions)  # fmt: skip
     assert any(k == "COPY" and "requirements.lock" in v for k, v in instructions)
     users = [v for k, v in instructions if k == "USER"]
     assert users and users[-1] not in ("root", "0")
     copied = {v.split()[0].rstrip("/") for k, v in instructions if k == "COPY"}
     assert "migrations" in copied  # `tireopt db upgrade` needs them in the image
+    # every package the wheel holds is in the image (the console script is cli.main)
+    pyproject = tomllib.loads((REPO_ROOT / "pyproject.toml").read_text())
+    packages = {
+        p.rstrip("*") for p in pyproject["tool"]["setuptools"]["packages"]["find"]["include"]
+    }
+    assert packages <= copied, packages - copied

@@ -35,7 +35,8 @@ def locked() -> dict[str, str]:
 
 def _requirements() -> list[Requirement]:
     project = tomllib.loads((REPO_ROOT / "pyproject.toml").read_text())["project"]
-    reqs = [*project["dependencies"], *project["optional-dependencies"]["test"]]
+    reqs = [*project["dependencies"], *(r for extra in project["optional-dependencies"].values()
+                                        for r in extra)]  # fmt: skip
     return [Requirement(r) for r in reqs]
 
 

@@ -2,7 +2,7 @@
 
 Several transactions submit for one user at the same moment (a barrier releases them after
 each has opened its transaction). The quota check counts the user's rows and inserts in the
-same transaction, after locking the user's row (``services.jobs.lock_owner``); without that
+same transaction, after locking the user's row (``services.db.owner_lock.lock_owner``); without that
 lock every transaction would count the same rows and all would pass. Exactly the quota's worth
 must succeed, the others fail with the quota error, and the rows stored must match.
 """
