@@ -5,7 +5,6 @@ inside a function."""
 
 from __future__ import annotations
 
-import shutil
 import subprocess
 import sys
 
@@ -14,7 +13,7 @@ import pytest
 from tests.paths import REPO_ROOT
 
 sys.path.insert(0, str(REPO_ROOT / "scripts"))
-from check_layers import ALLOWED, undeclared_deferred, violations
+from check_layers import undeclared_deferred, violations
 
 
 def test_the_repository_keeps_the_import_contract():
@@ -46,14 +45,23 @@ def test_an_import_inside_a_function_needs_its_reason(tmp_path):
     ],
 )
 def test_a_back_edge_fails_the_check_naming_file_line_and_edge(tmp_path, package, line, edge):
-    for p in ALLOWED:
-        shutil.copytree(REPO_ROOT / p, tmp_path / p,
-                        ignore=shutil.ignore_patterns("__pycache__"))  # fmt: skip
+    """The check run over a tree holding only the back-edge (it scans each package's
+    folder under the root it is given)."""
+    (tmp_path / package).mkdir()
     bad = tmp_path / package / "zz_back_edge.py"
     bad.write_text('"""A back-edge."""\n\n' + line + "\n")
     found = violations(tmp_path)
     lineno = 3 if not line.startswith("def") else 4
     assert len(found) == 1 and found[0].startswith(f"{package}/zz_back_edge.py:{lineno}: {edge} (")
+
+
+def test_the_script_exits_1_listing_what_it_found(tmp_path):
+    (tmp_path / "analysis").mkdir()
+    (tmp_path / "analysis" / "bad.py").write_text("import services.spec\n")
     run = subprocess.run([sys.executable, str(REPO_ROOT / "scripts" / "check_layers.py"),
                           str(tmp_path)], capture_output=True, text=True)  # fmt: skip
-    assert run.returncode == 1 and edge in run.stdout
+    assert run.returncode == 1
+    assert run.stdout == "analysis/bad.py:1: analysis imports services (services.spec)\n"
+    ok = subprocess.run([sys.executable, str(REPO_ROOT / "scripts" / "check_layers.py")],
+                        capture_output=True, text=True)  # fmt: skip
+    assert ok.returncode == 0 and ok.stdout == ""
