@@ -12,7 +12,7 @@ from services.db.events import append_event
 from services.db.models import Job, utcnow
 from services.db.owner_lock import lock_owner
 from services.spec import JobSpec, resolve_spec
-from services.states import JobStatus
+from services.states import JobStatus, moving
 from services.tires import tire_lookup
 
 
@@ -63,7 +63,10 @@ def cancel_job(session: Session, job: Job) -> bool:
     """Compare-and-set QUEUED/RUNNING → CANCELLING; False if the job had already ended."""
     n = session.execute(
         update(Job)
-        .where(Job.id == job.id, Job.status.in_([JobStatus.QUEUED, JobStatus.RUNNING]))
+        .where(
+            Job.id == job.id,
+            moving(Job.status, [JobStatus.QUEUED, JobStatus.RUNNING], JobStatus.CANCELLING),
+        )
         .values(status=JobStatus.CANCELLING, updated_at=utcnow())
     ).rowcount
     if n:

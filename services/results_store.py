@@ -28,7 +28,14 @@ from services.db.events import append_events
 from services.db.models import Individual, Job, utcnow
 from services.evaluation import BatchResult
 from services.objective import objective_of, omc_matrix
-from services.states import ACTIVE_JOB, FINAL_INDIVIDUAL, IndividualStatus, JobStatus
+from services.states import (
+    ACTIVE_JOB,
+    FINAL_INDIVIDUAL,
+    IndividualStatus,
+    JobStatus,
+    check_move,
+    moving,
+)
 
 #: Event kind of a batch that raised (payload: generation, size, attempt, max_attempts, error,
 #: worker, retry): written at once, so a client sees the first failure with its text.
@@ -85,6 +92,7 @@ def store_batch_results(db: Database, res: BatchResult) -> int:
             r = current.get(iid)
             if r is None or r.status in FINAL_INDIVIDUAL or r.scope != res.scope:
                 continue  # the first writer won, or the row now needs another evaluation
+            check_move(r.status, IndividualStatus(res.statuses[j]))
             error = None if errors is None else float(errors[j])
             values.append({"row_id": iid, "omc": res.omc[j], "status": res.statuses[j],
                            "reason": res.reasons[j], "error": error})  # fmt: skip
@@ -176,7 +184,9 @@ def _abandon(s, reason: str, now, *where) -> None:
     job's rows)."""
     s.execute(
         update(Individual)
-        .where(*where)
+        .where(*where, moving(Individual.status, [IndividualStatus.PENDING,
+                                                  IndividualStatus.LEASED],
+                              IndividualStatus.ABANDONED))
         .values(status=IndividualStatus.ABANDONED, reason=reason[:2000], lease_owner=None,
                 lease_expires_at=None, finished_at=now, error=None)
         .execution_options(synchronize_session=False)
@@ -196,7 +206,10 @@ def fail_job(s, job_id: str, message: str, now, events: list | None = None) -> N
         Individual.status.in_([IndividualStatus.PENDING, IndividualStatus.LEASED]),
     )
     s.execute(
-        update(Job).where(Job.id == job_id)
+        update(Job).where(Job.id == job_id, moving(Job.status, [JobStatus.QUEUED,
+                                                               JobStatus.RUNNING,
+                                                               JobStatus.CANCELLING],
+                                                   JobStatus.FAILED))
         .values(status=JobStatus.FAILED, error_message=message, finished_at=now,
                 lease_owner=None, lease_expires_at=None)
     )  # fmt: skip
@@ -261,7 +274,9 @@ def record_batch_failure(db: Database, res: BatchResult, max_attempts: int,
         if retry:
             s.execute(
                 update(Individual)
-                .where(Individual.id.in_([r.id for r in rows]))
+                .where(Individual.id.in_([r.id for r in rows]),
+                       moving(Individual.status, [IndividualStatus.LEASED],
+                              IndividualStatus.PENDING))
                 .values(status=IndividualStatus.PENDING, lease_owner=None, lease_expires_at=None,
                         reason=f"attempt {attempt} failed: {res.error}"[:2000])
                 .execution_options(synchronize_session=False)

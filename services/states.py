@@ -1,7 +1,9 @@
-"""State names of jobs, generations and individuals, and which are terminal."""
+"""State names of jobs, generations and individuals, which are terminal, and the one table of
+transitions every status change goes through (:func:`move`, :func:`moving`)."""
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from enum import StrEnum
 
 
@@ -54,3 +56,82 @@ FINAL_INDIVIDUAL = frozenset(
         IndividualStatus.MODELED,
     }
 )
+
+
+# ---------------------------------------------------------------------------- transitions
+#: Every job status change the service makes: state -> the states it may move to. Every
+#: change goes through :func:`move` (ORM rows) or :func:`moving` (SQL updates), which refuse
+#: anything else (``tests/services/test_states.py`` enumerates the table).
+JOB_TRANSITIONS: dict[JobStatus, frozenset[JobStatus]] = {
+    JobStatus.QUEUED: frozenset({JobStatus.RUNNING, JobStatus.CANCELLING, JobStatus.FAILED}),
+    JobStatus.RUNNING: frozenset({JobStatus.COMPLETED, JobStatus.CANCELLING, JobStatus.FAILED}),
+    JobStatus.CANCELLING: frozenset({JobStatus.CANCELLED, JobStatus.FAILED}),
+    JobStatus.COMPLETED: frozenset(),
+    JobStatus.FAILED: frozenset(),
+    JobStatus.CANCELLED: frozenset(),
+}
+#: The same for individuals. PENDING → DONE/INVALID: a late result of an expired lease
+#: whose row was re-opened is still the first writer. DONE/MODELED/INVALID → PENDING: a
+#: surrogate job re-opens a row for a full evaluation (its partial one, or the model's
+#: stand-in, did not decide). DONE → MODELED: the model stood in for a partially simulated
+#: row. ABANDONED is final: a failed job's row never becomes a result.
+INDIVIDUAL_TRANSITIONS: dict[IndividualStatus, frozenset[IndividualStatus]] = {
+    IndividualStatus.PENDING: frozenset({IndividualStatus.LEASED, IndividualStatus.DONE,
+                                         IndividualStatus.INVALID,
+                                         IndividualStatus.ABANDONED}),
+    IndividualStatus.LEASED: frozenset({IndividualStatus.DONE, IndividualStatus.INVALID,
+                                        IndividualStatus.PENDING,
+                                        IndividualStatus.ABANDONED}),
+    IndividualStatus.DONE: frozenset({IndividualStatus.MODELED, IndividualStatus.PENDING}),
+    IndividualStatus.MODELED: frozenset({IndividualStatus.PENDING}),
+    IndividualStatus.INVALID: frozenset({IndividualStatus.PENDING}),
+    IndividualStatus.ABANDONED: frozenset(),
+}  # fmt: skip
+#: A generation is asked (EVALUATING) and closed once every row is final (EVALUATED).
+GENERATION_TRANSITIONS: dict[GenerationStatus, frozenset[GenerationStatus]] = {
+    GenerationStatus.EVALUATING: frozenset({GenerationStatus.EVALUATED}),
+    GenerationStatus.EVALUATED: frozenset(),
+}
+#: The states a row is created in.
+INITIAL_JOB = frozenset({JobStatus.QUEUED})
+INITIAL_INDIVIDUAL = frozenset({IndividualStatus.PENDING, IndividualStatus.MODELED})
+
+
+class IllegalTransitionError(RuntimeError):
+    """A status change the transition tables do not allow (a bug, never user input)."""
+
+
+def _table(new: StrEnum) -> dict:
+    if isinstance(new, JobStatus):
+        return JOB_TRANSITIONS
+    if isinstance(new, IndividualStatus):
+        return INDIVIDUAL_TRANSITIONS
+    if isinstance(new, GenerationStatus):
+        return GENERATION_TRANSITIONS
+    raise TypeError(f"not a job, generation or individual status: {new!r}")
+
+
+def check_move(old: StrEnum | str, new: StrEnum) -> None:
+    """Raise :class:`IllegalTransitionError` unless ``old → new`` is in the table (staying in
+    the same state is no change and always allowed)."""
+    table = _table(new)
+    old = type(new)(old)
+    if old != new and new not in table[old]:
+        raise IllegalTransitionError(f"{type(new).__name__}: {old} -> {new} is not a transition")
+
+
+def move(row, new: StrEnum) -> None:
+    """Set ``row.status`` (an ORM job, generation or individual) to ``new`` through the
+    table."""
+    check_move(row.status, new)
+    row.status = new
+
+
+def moving(column, old: Iterable[StrEnum], new: StrEnum):
+    """The SQL condition ``column IN old`` of an ``UPDATE … SET status = new``, after
+    checking each ``old → new`` against the table: the statement changes only rows whose
+    status allows it."""
+    old = tuple(old)
+    for o in old:
+        check_move(o, new)
+    return column.in_(old)

@@ -62,6 +62,8 @@ from services.states import (
     GenerationStatus,
     IndividualStatus,
     JobStatus,
+    move,
+    moving,
 )
 
 log = logging.getLogger("tireopt.coordinator")
@@ -375,7 +377,7 @@ class Coordinator:
                 return
             job.objective = objective
             job.context = context
-            job.status = JobStatus.RUNNING
+            move(job, JobStatus.RUNNING)
             job.started_at = utcnow()
             self._insert_generation(
                 s, job, 0, x, state, phase, asked=None if spec.kind in STUDY_KINDS else opt.asking()
@@ -433,7 +435,7 @@ class Coordinator:
             job = s.get(Job, job_id, with_for_update=True)
             if job.status != JobStatus.CANCELLING:
                 return
-            job.status = JobStatus.CANCELLED
+            move(job, JobStatus.CANCELLED)
             job.finished_at = utcnow()
             job.result = self._result(s, job, JobStatus.CANCELLED, "cancelled")
             append_event(s, job_id, "status", {"status": JobStatus.CANCELLED})
@@ -478,7 +480,9 @@ class Coordinator:
             if rows:
                 s.execute(
                     update(Individual)
-                    .where(Individual.id.in_([r.id for r in rows]))
+                    .where(Individual.id.in_([r.id for r in rows]),
+                           moving(Individual.status, [IndividualStatus.LEASED],
+                                  IndividualStatus.PENDING))
                     .values(status=IndividualStatus.PENDING, lease_owner=None,
                             lease_expires_at=None)
                     .execution_options(synchronize_session=False)
@@ -584,7 +588,7 @@ class Coordinator:
         )  # fmt: skip
         events.append(("generation", summary))
         if opt.done:
-            job.status = JobStatus.COMPLETED
+            move(job, JobStatus.COMPLETED)
             job.finished_at = utcnow()
             job.result = self._result(s, job, JobStatus.COMPLETED, opt.stop_reason)
             events.append(("status", {"status": JobStatus.COMPLETED,
@@ -619,7 +623,7 @@ class Coordinator:
         mutation_rate: float | None, best_so_far: float | None,
     ) -> dict:  # fmt: skip
         """Mark ``gen`` EVALUATED with its figures; its ``generation`` event payload."""
-        gen.status = GenerationStatus.EVALUATED
+        move(gen, GenerationStatus.EVALUATED)
         gen.evaluated_at = utcnow()
         gen.best_error = best_error
         gen.median_error = float(np.median(err))
@@ -690,7 +694,7 @@ class Coordinator:
             )  # fmt: skip
         except ValueError as exc:
             raise _JobFailedError(f"{spec.kind}: {exc}") from None
-        gen.status = GenerationStatus.EVALUATED
+        move(gen, GenerationStatus.EVALUATED)
         gen.evaluated_at = utcnow()
         gen.best_error = gen.median_error = 0.0
         summary = {
@@ -699,7 +703,7 @@ class Coordinator:
             "evaluations": job.evaluations,
         }  # fmt: skip
         events.append(("generation", summary))
-        job.status = JobStatus.COMPLETED
+        move(job, JobStatus.COMPLETED)
         job.finished_at = utcnow()
         result = self._result(s, job, JobStatus.COMPLETED, f"{spec.kind} study complete")
         result.update(kind=spec.kind, best_error=None, cvs={}, omc_table=[], best_individual=None,
@@ -766,7 +770,10 @@ class Coordinator:
                 lease.update(attempt=Individual.attempt + 1, started_at=now)
             s.execute(  # one statement for the batch's rows (locked above)
                 update(Individual)
-                .where(Individual.id.in_([r.id for r in pending]))
+                .where(
+                    Individual.id.in_([r.id for r in pending]),
+                    moving(Individual.status, [IndividualStatus.PENDING], IndividualStatus.LEASED),
+                )
                 .values(**lease)
                 .execution_options(synchronize_session=False)
             )

@@ -57,7 +57,7 @@ from analysis.surrogate_optimization import split_omc
 from services.db.models import Generation, Individual, Job
 from services.objective import objective_of, omc_matrix
 from services.spec import GateSpec
-from services.states import IndividualStatus
+from services.states import IndividualStatus, move
 from sim.maneuvers.runner import maneuvers_for, resolve
 from sim.omc import get_omc
 
@@ -274,7 +274,7 @@ def close_check(gen: Generation, rows: list[Individual], omc: np.ndarray,
     modeled = 0
     for i in rest:
         if rows[i].status in (IndividualStatus.DONE, IndividualStatus.MODELED):
-            rows[i].status = IndividualStatus.MODELED  # INVALID/ABANDONED rows keep theirs
+            move(rows[i], IndividualStatus.MODELED)  # INVALID/ABANDONED rows keep theirs
             modeled += 1
     gen.surrogate = {**gen.surrogate, "mode": "surrogate", "tau": tau, "full": len(top),
                      "modeled": modeled}  # fmt: skip
@@ -288,7 +288,7 @@ def reopen(r: Individual) -> None:
     never a result, :mod:`services.results_store`)."""
     if r.status == IndividualStatus.ABANDONED:
         return
-    r.status = IndividualStatus.PENDING
+    move(r, IndividualStatus.PENDING)
     r.scope = None
     r.attempt = 0
     r.error = None

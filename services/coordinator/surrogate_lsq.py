@@ -42,7 +42,7 @@ from analysis.surrogate_least_squares import (
 from ga.factory import surrogate_assist
 from services.coordinator.surrogate import FALLBACK, JACOBIAN, MODELED, PARTIAL, REAL, _plain
 from services.objective import objective_of
-from services.states import IndividualStatus
+from services.states import IndividualStatus, move
 
 if TYPE_CHECKING:
     from analysis.metamodel import TrainedMetaModel
@@ -87,7 +87,7 @@ def modeled_jacobian(job: Job, gen: Generation, rows: list[Individual], omc: np.
     for r, e, o in zip(rows, e_meta, told, strict=True):
         r.meta_error, r.meta_omc = float(e), _plain(o)
         if r.status == IndividualStatus.DONE:  # INVALID/ABANDONED rows keep theirs
-            r.status = IndividualStatus.MODELED
+            move(r, IndividualStatus.MODELED)
             modeled += 1
     gen.surrogate = {**gen.surrogate, "mode": "jacobian-model", "modeled": modeled}
     return told
