@@ -434,6 +434,12 @@ class Optimizer(ABC):
         """Wall-clock seconds of this run, summed over resumed sessions."""
         return self._elapsed + time.perf_counter() - self._t0
 
+    def set_elapsed(self, seconds: float) -> None:
+        """Make the run's clock read ``seconds`` now (``max_wall_s`` counts from it): a
+        caller whose evaluations run elsewhere (the service's coordinator) counts the job's
+        whole time, evaluations included."""
+        self._elapsed, self._t0 = float(seconds), time.perf_counter()
+
     def _told_results(
         self, objective: Objective | None, fitness, omc, n: int
     ) -> tuple[np.ndarray, Objective | None, np.ndarray | None]:

@@ -578,8 +578,7 @@ class Coordinator:
             opt = self._restore(job.id, gen.optimizer_state)
         assist = sgl.Assist.before(gen, opt) if sgl.assisted(job) else None
         # the wall-clock criterion (max_wall_s) counts the job's time, evaluations included
-        opt._elapsed = (utcnow() - (job.started_at or job.created_at)).total_seconds()
-        opt._t0 = time.perf_counter()
+        opt.set_elapsed((utcnow() - (job.started_at or job.created_at)).total_seconds())
         opt.tell(fitness=err, omc=omc)
         rec = opt.history[-1] if getattr(opt, "history", None) else None
         summary = self._close_generation(

@@ -54,3 +54,23 @@ def test_a_surrogate_job_with_a_strategy_that_cannot_use_it_is_refused_naming_th
     with pytest.raises(pydantic.ValidationError, match="not with strategy 'auto'; choose one "
                        f"of {', '.join(able)}"):  # fmt: skip
         JobSpec.model_validate(spec).check_optimizer()
+
+
+@pytest.mark.parametrize("name", list(REGISTRY))
+def test_a_callers_clock_counts_for_max_wall_s(name):
+    """``set_elapsed``: a caller whose evaluations run elsewhere sets the run's clock (the
+    coordinator counts the job's whole time); the next tell stops on ``max_wall_s``."""
+    import numpy as np
+
+    from ga.base import DesignSpace, Objective
+    from ga.factory import make_optimizer
+
+    space = DesignSpace.from_bounds(["a", "b"], [0.0, 0.0], [1.0, 1.0])
+    opt = make_optimizer(name, space, Objective.create([2.0, 2.0]),
+                         {"target_error": 0.0, "max_wall_s": 50.0}, 0)  # fmt: skip
+    x = opt.ask()
+    opt.set_elapsed(49.0)
+    assert 49.0 <= opt.elapsed() < 50.0
+    opt.set_elapsed(60.0)
+    opt.tell(omc=np.asarray(x) ** 2)
+    assert opt.stop_reason == "max_wall_s", opt.stop_reason
