@@ -49,7 +49,6 @@ from services.executors.base import Executor
 from services.objective import complete_ranges, objective_of, omc_matrix
 from services.results import build_result
 from services.results_store import (
-    QUEUE_OWNER,
     fail_job,
     fail_lost_rows,
     individual_payload,
@@ -127,30 +126,10 @@ class Coordinator:
 
     # ------------------------------------------------------------------ life cycle
     def start(self) -> None:
-        """Take over after a previous process: its local leases died with it.
-
-        With an executor whose work dies with its process (the local pool) there is one
-        coordinator per database, so the job leases of a previous process are taken over at
-        once too; with a queue (Celery) other replicas may be alive, so theirs expire first.
-        """
-        prefix = self.executor.lease_prefix
-        if prefix is None:
-            return
+        """Take over after a previous process (:meth:`Executor.take_over`: the local pool's
+        leases died with it; a queue's survive, and other replicas may be alive)."""
         with self.db.transaction() as s:
-            s.execute(
-                update(Job).where(Job.lease_owner.is_not(None), Job.lease_owner != self.id)
-                .values(lease_expires_at=utcnow() - timedelta(seconds=1))
-            )  # fmt: skip
-            q = (
-                update(Individual)
-                .where(
-                    Individual.status == IndividualStatus.LEASED,
-                    Individual.lease_owner.like(f"{prefix}%"),
-                    Individual.lease_owner != self.executor.owner,
-                )
-                .values(lease_expires_at=utcnow() - timedelta(seconds=1))
-            )
-            n = s.execute(q).rowcount
+            n = self.executor.take_over(s, self.id)
         if n:
             log.info("reclaiming %d individuals leased by a previous process", n)
 
@@ -758,15 +737,7 @@ class Coordinator:
                 1,
                 math.ceil(len(pending) / (self.executor.slots * self.settings.batches_per_worker)),
             )
-            if ex.attempts_at_dispatch:  # the batch starts now (local pool)
-                owner, expires = ex.owner, now + timedelta(seconds=self.settings.lease_s)
-            else:  # queued: the worker claims the rows and counts the attempt when it starts
-                owner = QUEUE_OWNER
-                expires = now + timedelta(seconds=self.settings.queue_lease_s)
-            lease = {"status": IndividualStatus.LEASED, "lease_owner": owner,
-                     "lease_expires_at": expires}  # fmt: skip
-            if ex.attempts_at_dispatch:
-                lease.update(attempt=Individual.attempt + 1, started_at=now)
+            lease = {"status": IndividualStatus.LEASED, **ex.lease(now, self.settings)}
             s.execute(  # one statement for the batch's rows (locked above)
                 update(Individual)
                 .where(
@@ -789,8 +760,8 @@ class Coordinator:
                     job_id,
                     b[0].generation,
                     [r.id for r in b],
-                    [list(r.genome) for r in b] if self.executor.needs_payload else [],
-                    job.context if self.executor.needs_payload else None,
+                    [list(r.genome) for r in b],
+                    job.context,
                     b[0].scope,
                 )
                 for b in batches

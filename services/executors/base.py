@@ -7,9 +7,12 @@ Contract (the coordinator relies on nothing else):
 * Results come back either through :meth:`Executor.completed` (the coordinator stores them,
   first-writer-wins — the local pool, so SQLite has one writer) or are written to the database
   by the workers themselves (Celery: ``completed()`` then returns only failures to log).
-* Nothing is lost if the executor dies: the coordinator reclaims expired leases (and, for
-  executors whose work dies with the process, :attr:`Executor.lease_prefix` leases of a
-  previous process at start-up) and dispatches those individuals again.
+* :meth:`Executor.lease` says what the dispatch writes on the rows (owner, expiry, whether
+  the attempt counts now); :meth:`Executor.take_over` runs when a coordinator starts. The
+  coordinator reads no other property of the backend.
+* Nothing is lost if the executor dies: the coordinator reclaims expired leases (and an
+  executor whose work dies with its process reclaims a previous process's leases in
+  :meth:`Executor.take_over`) and dispatches those individuals again.
 * Delivery may be at-least-once; storing is idempotent on (job, generation, index).
 """
 
@@ -17,8 +20,14 @@ from __future__ import annotations
 
 import time
 from abc import ABC, abstractmethod
+from datetime import datetime, timedelta
+from typing import TYPE_CHECKING
 
+from services.config import Settings
 from services.evaluation import BatchRequest, BatchResult
+
+if TYPE_CHECKING:
+    from sqlalchemy.orm import Session
 
 
 class Executor(ABC):
@@ -26,15 +35,25 @@ class Executor(ABC):
 
     #: Lease owner written on the rows this executor runs (unique per process).
     owner: str
-    #: Leases whose owner starts with this prefix die with their process (``None``: they
-    #: survive it, e.g. queued in a broker, and are only reclaimed on expiry).
-    lease_prefix: str | None = None
-    #: True if the batch needs ``genomes`` and ``context`` in the request (no DB access).
-    needs_payload: bool = True
-    #: True if a batch starts when submitted (the coordinator counts the attempt and leases the
-    #: rows to :attr:`owner`); False for queues, where the worker claims the rows when it starts
-    #: (:func:`services.results_store.claim_rows`).
-    attempts_at_dispatch: bool = True
+
+    def lease(self, now: datetime, settings: Settings) -> dict:
+        """The lease columns the coordinator writes (with status LEASED, in one statement) on
+        a batch's rows when it dispatches them. Default: the batch starts when submitted
+        (the local pool), so the rows are leased to :attr:`owner` for ``lease_s`` and the
+        attempt counts now. A queue overrides it: there the worker claims the rows and
+        counts the attempt when it starts (:func:`services.results_store.claim_rows`)."""
+        # deferred: start-up: the pool's children import this package and never touch the DB
+        from services.db.models import Individual
+
+        return {"lease_owner": self.owner,
+                "lease_expires_at": now + timedelta(seconds=settings.lease_s),
+                "attempt": Individual.attempt + 1, "started_at": now}  # fmt: skip
+
+    def take_over(self, session: Session, coordinator_id: str) -> int:
+        """When a coordinator starts: make what a previous process of this executor left
+        leased dispatchable again; the rows reclaimed. Default: nothing (work queued in a
+        broker survives its coordinator, and its leases are reclaimed on expiry)."""
+        return 0
 
     @property
     @abstractmethod

@@ -12,11 +12,13 @@ import contextlib
 import hashlib
 import threading
 import time
+from datetime import datetime, timedelta
 
-from services.config import get_settings
+from services.config import Settings, get_settings
 from services.evaluation import BatchRequest, BatchResult
 from services.executors.base import Executor
 from services.executors.celery_app import DONE_CHANNEL, celery_app
+from services.results_store import QUEUE_OWNER
 
 
 def task_id(request: BatchRequest) -> str:
@@ -37,10 +39,13 @@ class CeleryExecutor(Executor):
     back to sleeping.
     """
 
-    lease_prefix = None
-    needs_payload = False
-    attempts_at_dispatch = False
     owner = "celery"
+
+    def lease(self, now: datetime, settings: Settings) -> dict:
+        """Queued, not started: leased to the queue for ``queue_lease_s``; the worker claims
+        the rows and counts the attempt when it starts."""
+        return {"lease_owner": QUEUE_OWNER,
+                "lease_expires_at": now + timedelta(seconds=settings.queue_lease_s)}  # fmt: skip
 
     def __init__(self, fallback_slots: int, inspect_every_s: float = 15.0) -> None:
         self.app = celery_app()

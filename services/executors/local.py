@@ -23,23 +23,28 @@ import queue
 import threading
 import uuid
 from concurrent.futures.process import BrokenProcessPool
+from datetime import timedelta
+from typing import TYPE_CHECKING
 
 from services.evaluation import BatchRequest, BatchResult, evaluate_batch
 from services.executors.base import Executor
 from services.executors.process_setup import init_simulation_process
 
+if TYPE_CHECKING:
+    from sqlalchemy.orm import Session
+
+#: Lease owners of local pools start with this (a pool's work dies with its process).
+OWNER_PREFIX = "local-"
+
 
 class LocalExecutor(Executor):
     """``concurrent.futures.ProcessPoolExecutor`` with ``workers`` spawned processes."""
-
-    lease_prefix = "local-"
-    needs_payload = True
 
     def __init__(self, workers: int) -> None:
         if workers < 1:
             raise ValueError(f"workers: must be >= 1 (got {workers})")
         self._workers = workers
-        self.owner = f"local-{uuid.uuid4().hex[:12]}"
+        self.owner = f"{OWNER_PREFIX}{uuid.uuid4().hex[:12]}"
         self._pool = self._new_pool()
         self._done: list[BatchResult] = []
         self._lock = threading.Lock()
@@ -58,6 +63,31 @@ class LocalExecutor(Executor):
     @property
     def slots(self) -> int:
         return self._workers
+
+    def take_over(self, session: Session, coordinator_id: str) -> int:
+        """A previous process's pool died with it: its batches' leases expire now. There is
+        one coordinator per database with the local pool, so the job leases of a previous
+        coordinator are taken over at once too."""
+        # deferred: start-up: the pool's children import this module and never touch the DB
+        from sqlalchemy import update
+
+        from services.db.models import Individual, Job, utcnow
+        from services.states import IndividualStatus
+
+        past = utcnow() - timedelta(seconds=1)
+        session.execute(
+            update(Job).where(Job.lease_owner.is_not(None), Job.lease_owner != coordinator_id)
+            .values(lease_expires_at=past)
+        )  # fmt: skip
+        return session.execute(
+            update(Individual)
+            .where(
+                Individual.status == IndividualStatus.LEASED,
+                Individual.lease_owner.like(f"{OWNER_PREFIX}%"),
+                Individual.lease_owner != self.owner,
+            )
+            .values(lease_expires_at=past)
+        ).rowcount
 
     def submit(self, request: BatchRequest) -> None:
         self._requests.put(request)

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+from datetime import timedelta
+
 from services.evaluation import BatchResult
 from services.executors.base import Executor
+from services.results_store import QUEUE_OWNER
 
 
 class DroppingExecutor(Executor):
@@ -17,6 +20,12 @@ class DroppingExecutor(Executor):
     @property
     def slots(self) -> int:
         return self.inner.slots
+
+    def lease(self, now, settings) -> dict:
+        return self.inner.lease(now, settings)
+
+    def take_over(self, session, coordinator_id: str) -> int:
+        return self.inner.take_over(session, coordinator_id)
 
     def submit(self, request) -> None:
         if self.lost & set(request.ids):
@@ -39,9 +48,11 @@ class HoldingQueue(Executor):
     the workers, :func:`services.results_store.claim_rows` and ``store_batch_results``)."""
 
     owner = "queue"
-    lease_prefix = None
-    needs_payload = False
-    attempts_at_dispatch = False
+
+    def lease(self, now, settings) -> dict:
+        """Queued: as the Celery executor's (the worker claims the rows)."""
+        return {"lease_owner": QUEUE_OWNER,
+                "lease_expires_at": now + timedelta(seconds=settings.queue_lease_s)}  # fmt: skip
 
     def __init__(self, slots: int = 2) -> None:
         self._slots = slots
