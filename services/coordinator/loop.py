@@ -35,7 +35,7 @@ from sqlalchemy import exc as sa_exc
 from sqlalchemy import func, insert, or_, select, update
 from sqlalchemy.orm import Session, defer
 
-from analysis.studies import sample, study_result
+from analysis.drivers import StudyDriver
 from ga.base import Optimizer, SettingsError
 from ga.factory import make_optimizer, needs_objective, optimizer_from_json
 from services.config import Settings
@@ -330,10 +330,9 @@ class Coordinator:
             context = {**context, "omc": [context["omc"][j] for j in keep]}
             values = [values[j] for j in keep]
         objective = objective_from_spec(spec, values, context["omc"])
-        if spec.kind in STUDY_KINDS:  # one generation: the study's sample
-            x = sample(spec.kind, context["lb"], context["ub"], spec.study.n, spec.seed)
-            state = json.dumps({"strategy": "study", "kind": spec.kind})
-            phase = None
+        if spec.kind in STUDY_KINDS:  # one generation: the study driver's one plan
+            driver = _study_driver(spec, context)
+            x, state, phase = driver.plan().designs, json.dumps(driver.state()), None
         else:
             try:
                 strategy = spec.optimizer.strategy
@@ -661,17 +660,15 @@ class Coordinator:
             if r.error is None:
                 r.error = 0.0
                 events.append(("individual", individual_payload(r)))
-        ctx = job.context
+        driver = _study_driver(spec, job.context)  # the library's (analysis.drivers)
         designs = np.array([r.genome for r in rows], dtype=float)
+        if not np.array_equal(designs, driver.plan().designs):
+            raise _JobFailedError(f"{spec.kind}: the stored designs are not the study's sample")
         try:
-            analysis = study_result(
-                spec.kind, designs, omc, ctx["omc"], ctx["cv_names"], ctx["lb"], ctx["ub"],
-                n=spec.study.n, seed=spec.seed, n_bootstrap=spec.study.n_bootstrap,
-                conf=spec.study.conf, threshold=spec.study.threshold,
-                model=spec.study.model, folds=spec.study.folds,
-            )  # fmt: skip
+            driver.tell(omc)
         except ValueError as exc:
             raise _JobFailedError(f"{spec.kind}: {exc}") from None
+        analysis = driver.result()["analysis"]
         move(gen, GenerationStatus.EVALUATED)
         gen.evaluated_at = utcnow()
         gen.best_error = gen.median_error = 0.0
@@ -801,6 +798,15 @@ class Coordinator:
 
 #: The job row's columns the loop's every pass does not need (loaded on first access).
 _HEAVY_COLUMNS = (defer(Job.spec), defer(Job.result))
+
+
+def _study_driver(spec: JobSpec, context: dict) -> StudyDriver:
+    """The study job's driver: the same object the library loop runs."""
+    st = spec.study
+    return StudyDriver(spec.kind, context["cv_names"], context["lb"], context["ub"],
+                       context["omc"], n=st.n, seed=spec.seed, n_bootstrap=st.n_bootstrap,
+                       conf=st.conf, threshold=st.threshold, model=st.model,
+                       folds=st.folds)  # fmt: skip
 
 
 def _job(s: Session, job_id: str, lock: bool = False) -> Job:
