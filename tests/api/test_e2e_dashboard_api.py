@@ -90,6 +90,13 @@ def test_optimizer_catalogue_carries_the_methods_defaults(alice):
     }
     r = alice.post("/v1/jobs", json=spec)
     assert r.status_code == 422 and "p_mutation0" in r.text
+    # a job that leaves max_generations to its strategy reports the strategy's cap
+    r = alice.post("/v1/jobs", json={**spec, "optimizer": {"strategy": "auto"}})
+    assert r.status_code in (201, 202), r.text
+    jid = r.json()["id"]
+    summary = alice.get(f"/v1/jobs/{jid}").json()
+    assert summary["max_generations"] == auto["max_generations"]["default"] == 200
+    assert alice.post(f"/v1/jobs/{jid}/cancel").status_code in (200, 202)
 
 
 def test_cv_catalogue_states_the_physical_bounds(alice):
