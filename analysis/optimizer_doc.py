@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 from ga.factory import STRATEGIES, strategy_class
+from ga.stopping import describe_settings
 
 REPO = Path(__file__).resolve().parents[1]
 TEMPLATE = REPO / "docs" / "templates" / "optimizers.md.in"
@@ -60,14 +61,12 @@ def stop_table() -> str:
     return "\n".join(rows)
 
 
-def _limits(prop: dict) -> str:
-    parts = []
-    for key, sign in (("minimum", "≥"), ("exclusiveMinimum", ">"), ("maximum", "≤"),
-                      ("exclusiveMaximum", "<")):  # fmt: skip
-        if key in prop:
-            parts.append(f"{sign} {prop[key]:g}")
-    if "enum" in prop:
-        parts.append(" / ".join(f"`{c}`" for c in prop["enum"]))
+def _limits(setting: dict) -> str:
+    parts = [f"{sign} {setting[key]:g}" for key, sign in (
+        ("minimum", "≥"), ("exclusive_minimum", ">"), ("maximum", "≤"), ("exclusive_maximum", "<"),
+    ) if setting[key] is not None]  # fmt: skip
+    if setting["choices"]:
+        parts.append(" / ".join(f"`{c}`" for c in setting["choices"]))
     return ", ".join(parts) or "—"
 
 
@@ -75,14 +74,10 @@ def settings_tables() -> str:
     """One table per strategy: every setting with its default, limits and description."""
     parts = []
     for name in STRATEGIES:
-        model = strategy_class(name).settings_type
-        schema, defaults = model.model_json_schema(), model().model_dump(mode="json")
         rows = ["| setting | default | limits | description |", "|---|---|---|---|"]
-        for field, prop in schema["properties"].items():
-            alt = next((a for a in prop.get("anyOf", []) if a.get("type") != "null"), prop)
-            default, text = _value(defaults.get(field)), prop.get("description", "")
-            rows.append(f"| `{field}` | {_cell(default)} | {_cell(_limits(alt))} | "
-                        f"{_cell(text)} |")  # fmt: skip
+        for s in describe_settings(strategy_class(name).settings_type):
+            rows.append(f"| `{s['name']}` | {_cell(_value(s['default']))} | "
+                        f"{_cell(_limits(s))} | {_cell(s['description'])} |")  # fmt: skip
         parts.append(f"### `{name}`\n\n" + "\n".join(rows) + "\n")
     return "\n".join(parts)
 

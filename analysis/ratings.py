@@ -151,7 +151,6 @@ def load_ratings_csv(
 
 
 def _simulate_tires(p, rows, omc, maneuvers, vehicle) -> tuple[np.ndarray, list[str]]:
-
     if maneuvers is None:
         maneuvers = (list(dict.fromkeys(get_omc(n).maneuver for n in omc)) if omc
                      else ["ramp_steer", "step_steer"])  # fmt: skip

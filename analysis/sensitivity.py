@@ -634,7 +634,6 @@ class Recommendation:
 
 
 def _default_groups(names: Sequence[str]) -> dict[str, list[str]] | None:
-
     if not all(o in OMC_CATALOGUE for o in names):
         return None
     groups: dict[str, list[str]] = {}

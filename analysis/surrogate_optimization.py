@@ -139,7 +139,6 @@ class SimulatorEvaluator:
         vehicle: VehicleParameters | None = None,
         dt_scale: float = 1.0,
     ) -> None:
-
         self.base_tire = base_tire
         self.cv_names = tuple(cv_names)
         self.specs = resolve(list(maneuvers))

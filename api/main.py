@@ -73,7 +73,6 @@ def create_app(settings: Settings | None = None, *, run_coordinator: bool | None
 
     @asynccontextmanager
     async def lifespan(app: FastAPI):
-
         ensure_schema(settings.database_url)
         app.state.db = Database(settings.database_url)
         app.state.settings = settings

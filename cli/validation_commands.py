@@ -205,7 +205,6 @@ def validation_verdict(result: dict, maneuver_errors: dict, signal_nrms: dict,
 
 
 def _finite_or_none(x: float | None) -> float | None:
-
     return None if x is None or not math.isfinite(x) else float(x)
 
 

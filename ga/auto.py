@@ -42,7 +42,6 @@ from pydantic import Field, model_validator
 
 from ga.base import (
     DesignSpace,
-    GenerationRecord,
     Objective,
     OptimizationResult,
     Optimizer,
@@ -52,7 +51,7 @@ from ga.cmaes import CMAESSettings
 from ga.factory import largest_generation, make_optimizer, optimizer_from_json, validated_settings
 from ga.least_squares import LeastSquaresOptimizer, LSQSettings, sobol_start
 from ga.settings import GASettings
-from ga.stopping import StopSettings, json_floats, stop_reason, unjson_floats
+from ga.stopping import StopSettings, json_floats, unjson_floats
 
 Phase = Literal["start", "global", "local"]
 #: Designs kept (best first) for choosing the least-squares starts.
@@ -95,7 +94,6 @@ class AutoSettings(StopSettings):
 
     @model_validator(mode="after")
     def _inner_settings(self) -> Self:
-
         inner = GASettings if self.global_strategy == "ga" else CMAESSettings
         for label, cls, data, own in (
             ("global_settings", inner, self.global_settings, _GLOBAL_OWN),
@@ -186,7 +184,6 @@ class AutoOptimizer(Optimizer):
 
     @classmethod
     def largest_generation(cls, settings: AutoSettings, dim: int) -> int:
-
         inner = settings.global_strategy
         g = largest_generation(inner, validated_settings(inner, settings.global_settings), dim)
         lsq = validated_settings("lsq", settings.lsq_settings)
@@ -213,7 +210,6 @@ class AutoOptimizer(Optimizer):
 
     # ------------------------------------------------------------------ phases
     def _global_optimizer(self, x0: np.ndarray | None) -> Optimizer:
-
         s = self.settings
         own: dict = {"max_generations": s.global_generations, "target_error": s.target_error}
         if x0 is not None:
@@ -307,14 +303,7 @@ class AutoOptimizer(Optimizer):
         else:
             self.inner.tell(fitness=err, omc=told)
         self._pending = None
-        self.evaluations += n
-        self.history.append(GenerationRecord(
-            self.generation, self.evaluations, self.best_error, float(np.median(err)), n, None,
-            phase, start,
-        ))  # fmt: skip
-        self.generation += 1
-        self.stop_reason = stop_reason(self.history, self.generation, self.settings,
-                                       self.elapsed())  # fmt: skip
+        self.stop_reason = self._record(n, np.median(err), phase=phase, start=start)
         if self.stop_reason is None and self.phase == "local" and self.inner.done:
             self.stop_reason = self.inner.stop_reason
 

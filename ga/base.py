@@ -467,6 +467,28 @@ class Optimizer(ABC):
             raise ValueError(f"tell: expected {n} results, got {err.size}")
         return np.where(np.isfinite(err), err, FAILED_ERROR), objective, told_omc
 
+    def _record(
+        self, n: int, median_error: float, best_error: float | None = None,
+        mutation_rate: float | None = None, phase: str | None = None, start: int | None = None,
+        population: int | None = None,
+    ) -> str | None:  # fmt: skip
+        """Count a told generation of ``n`` designs (evaluations, history, generation
+        number) and return the shared stop criteria's verdict (:func:`ga.stopping.stop_reason`:
+        fitness, derivative, ``max_generations``, ``max_wall_s``) or None. ``best_error``:
+        the best so far (default :attr:`best_error`); ``population``: the generation's
+        size in the history (default ``n``)."""
+        # deferred: import cycle: ga.stopping imports ga.base
+        from ga.stopping import stop_reason
+
+        self.evaluations += n
+        self.history.append(GenerationRecord(
+            self.generation, self.evaluations,
+            self.best_error if best_error is None else float(best_error), float(median_error),
+            int(n if population is None else population), mutation_rate, phase, start,
+        ))  # fmt: skip
+        self.generation += 1
+        return stop_reason(self.history, self.generation, self.settings, self.elapsed())
+
     def _keep_best(self, x: np.ndarray, err: np.ndarray, omc: np.ndarray | None) -> None:
         """Best-so-far ``best_x``, ``best_error``, ``best_omc`` from told designs ``x`` (n, d)."""
         i = int(np.argmin(err))

@@ -38,13 +38,12 @@ from pydantic import Field
 
 from ga.base import (
     DesignSpace,
-    GenerationRecord,
     Objective,
     OptimizationResult,
     Optimizer,
     SettingsError,
 )
-from ga.stopping import StopSettings, stop_reason
+from ga.stopping import StopSettings
 
 
 class CMAESSettings(StopSettings):
@@ -199,13 +198,8 @@ class CMAESOptimizer(Optimizer):
         self._keep_best(self.space.from_unit(np.array(self._pending)), err, told_omc)
         cma_stop = self._update(err)
         self._told.append(err.tolist())
-        self.evaluations += n
-        self.history.append(GenerationRecord(
-            self.generation, self.evaluations, self.best_error, float(np.median(err)), n, None
-        ))  # fmt: skip
-        self.generation += 1
         self.stop_reason = (
-            stop_reason(self.history, self.generation, self.settings, self.elapsed())
+            self._record(n, np.median(err))
             or (f"cma:{','.join(cma_stop)}" if cma_stop else None)
             or self._stagnation()
         )

@@ -36,12 +36,11 @@ from scipy.stats import qmc
 
 from ga.base import (
     DesignSpace,
-    GenerationRecord,
     Objective,
     OptimizationResult,
     Optimizer,
 )
-from ga.stopping import StopSettings, stop_reason
+from ga.stopping import StopSettings
 
 #: Default population cap: the method's GA population (one simulator batch per generation).
 POPSIZE_CAP = 120
@@ -161,13 +160,7 @@ class DEOptimizer(Optimizer):
             self.pop = np.where(better[:, None], self.pending, self.pop)
             self.errors = np.where(better, err, self.errors)
         self.pending = None
-        self.evaluations += n
-        self.history.append(GenerationRecord(
-            self.generation, self.evaluations, self.best_error, float(np.median(self.errors)),
-            n, None,
-        ))  # fmt: skip
-        self.generation += 1
-        self.stop_reason = stop_reason(self.history, self.generation, self.settings, self.elapsed())
+        self.stop_reason = self._record(n, np.median(self.errors))
 
     # ------------------------------------------------------------------ results
     def result(self) -> OptimizationResult:

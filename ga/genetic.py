@@ -24,7 +24,6 @@ from scipy.stats import qmc
 from ga import encoding as enc
 from ga.base import (
     DesignSpace,
-    GenerationRecord,
     Objective,
     OptimizationResult,
     Optimizer,
@@ -32,7 +31,7 @@ from ga.base import (
 from ga.operators import mating_pairs, mutate, n_point_crossover, survivors, tournament_pairs
 from ga.schedules import mutation_rate, population_size
 from ga.settings import GASettings
-from ga.stopping import json_floats, stop_reason, unjson_floats
+from ga.stopping import json_floats, unjson_floats
 
 
 class GeneticAlgorithm(Optimizer):
@@ -141,15 +140,10 @@ class GeneticAlgorithm(Optimizer):
         self.omc = None if omcs is None else omcs[keep]
         if self.err0 is None:
             self.err0 = float(self.errors[0])
-        self.evaluations += n
-        self.history.append(GenerationRecord(
-            self.generation, self.evaluations, float(self.errors[0]),
-            float(np.median(self.errors)), int(self.codes.shape[0]), float(self.pending_rate),
-        ))  # fmt: skip
+        rate = float(self.pending_rate)
         self.pending = None
-        self.generation += 1
-        self.stop_reason = stop_reason(self.history, self.generation, self.settings,
-                                       self.elapsed())  # fmt: skip
+        self.stop_reason = self._record(n, np.median(self.errors), float(self.errors[0]), rate,
+                                        population=int(self.codes.shape[0]))  # fmt: skip
 
     # ------------------------------------------------------------------ results
     def result(self) -> OptimizationResult:

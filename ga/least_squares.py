@@ -66,12 +66,11 @@ from scipy.stats import qmc
 
 from ga.base import (
     DesignSpace,
-    GenerationRecord,
     Objective,
     OptimizationResult,
     Optimizer,
 )
-from ga.stopping import StopSettings, json_floats, stop_reason, unjson_floats
+from ga.stopping import StopSettings, json_floats, unjson_floats
 
 #: Residual [%] of a missing (non-finite) criterion.
 MISSING_RESIDUAL = 1e3
@@ -301,13 +300,7 @@ class LeastSquaresOptimizer(Optimizer):
             else:
                 self.lam = float(self._steps[-1]) * 10.0
         self._pending = self._steps = None
-        self.evaluations += n
-        self.history.append(GenerationRecord(
-            self.generation, self.evaluations, self.best_error, float(np.median(err)), n, None
-        ))  # fmt: skip
-        self.generation += 1
-        self.stop_reason = stop_reason(self.history, self.generation, self.settings,
-                                       self.elapsed())  # fmt: skip
+        self.stop_reason = self._record(n, np.median(err))
         if self.stop_reason is None and self.lam > LAMBDA_MAX:
             converged = "lsq:stalled"
         if self.stop_reason is None and converged is not None and not self._restart():

@@ -25,8 +25,8 @@ import numpy as np
 from pydantic import Field
 from scipy.stats import qmc
 
-from ga.base import DesignSpace, GenerationRecord, Objective, OptimizationResult, Optimizer
-from ga.stopping import StopSettings, stop_reason
+from ga.base import DesignSpace, Objective, OptimizationResult, Optimizer
+from ga.stopping import StopSettings
 
 
 class SobolSearchSettings(StopSettings):
@@ -93,12 +93,7 @@ class QuasiRandomSearch(Optimizer):
         err, self.objective, told = self._told_results(self.objective, fitness, omc, n)
         self._keep_best(self.space.from_unit(self.pending), err, told)
         self.pending = None
-        self.evaluations += n
-        self.history.append(GenerationRecord(
-            self.generation, self.evaluations, self.best_error, float(np.median(err)), n, None
-        ))  # fmt: skip
-        self.generation += 1
-        self.stop_reason = stop_reason(self.history, self.generation, self.settings, self.elapsed())
+        self.stop_reason = self._record(n, np.median(err))
 
     def result(self) -> OptimizationResult:
         return self._best_result(self.best_x, self.best_error, self.best_omc)

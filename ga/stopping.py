@@ -85,3 +85,26 @@ def unjson_floats(x: list | None) -> np.ndarray | None:
         return None
     arr = np.array(x, dtype=object)
     return _TO_FLOAT(arr).astype(float) if arr.size else np.array(x, dtype=float)
+
+
+def describe_settings(model: type[BaseModel]) -> list[dict]:
+    """Every field of a settings model as ``{name, type, default, minimum, maximum,
+    exclusive_minimum, exclusive_maximum, choices, description}`` (JSON types; the limits
+    from pydantic's JSON schema, ``None`` where there is none; an optional field's own type):
+    what the API's catalogue and ``docs/optimizers.md`` list."""
+    schema, defaults = model.model_json_schema(), model().model_dump(mode="json")
+    out = []
+    for name, prop in schema["properties"].items():
+        kind, limits = prop.get("type"), prop
+        if kind is None:  # Optional[...]: anyOf [{type}, {type: null}]
+            kinds = [a.get("type") for a in prop.get("anyOf", []) if a.get("type") != "null"]
+            kind = kinds[0] if kinds else "string"
+            limits = next((a for a in prop.get("anyOf", []) if a.get("type") == kind), {})
+        out.append({
+            "name": name, "type": kind, "default": defaults.get(name),
+            "minimum": limits.get("minimum"), "maximum": limits.get("maximum"),
+            "exclusive_minimum": limits.get("exclusiveMinimum"),
+            "exclusive_maximum": limits.get("exclusiveMaximum"),
+            "choices": limits.get("enum"), "description": prop.get("description", ""),
+        })  # fmt: skip
+    return out

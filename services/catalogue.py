@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 
+from ga.stopping import describe_settings
 from services.spec import strategy_catalogue
 from sim.maneuvers.catalogue import MANEUVERS
 from sim.omc import OMC_CATALOGUE, omc_names
@@ -48,10 +49,7 @@ def maneuver_entries() -> list[dict]:
 
 
 def optimizer_entries() -> list[dict]:
-    """Every registered strategy (:data:`ga.factory.REGISTRY`) with its title and the JSON
-    schema and defaults of its settings model."""
-    return [
-        {"strategy": name, "title": title, "schema": model.model_json_schema(),
-         "defaults": model().model_dump(mode="json")}
-        for name, title, model in strategy_catalogue()
-    ]  # fmt: skip
+    """Every registered strategy (:data:`ga.factory.REGISTRY`) with its title and every
+    setting (:func:`ga.stopping.describe_settings`)."""
+    return [{"strategy": name, "title": title, "settings": describe_settings(model)}
+            for name, title, model in strategy_catalogue()]  # fmt: skip

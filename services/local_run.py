@@ -63,7 +63,6 @@ def generation_rows(session: Session, job_id: str) -> list[dict]:
 
 
 def _cli_user_id(session: Session) -> int:
-
     user = session.scalars(select(User).where(User.name == "cli")).first()
     if user is None:
         create_key(session, "cli")

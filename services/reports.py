@@ -65,7 +65,6 @@ def found_tire(context: dict, result: dict) -> TireSet:
 
 
 def _tire_curve_rows(reference: MFParameterBatch, found: TireSet) -> dict[str, float]:
-
     if not isinstance(found, tuple):
         return tire_curve_distance(reference, found)
     return {f"{k} ({axle})": v for axle, tire in zip(AXLES, found, strict=True)
@@ -198,5 +197,4 @@ def json_safe(obj):
 
 
 def _cpus() -> int:
-
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()

@@ -180,8 +180,8 @@ def claim_rows(
 
 
 def _abandon(s, reason: str, now, *where) -> None:
-    """Mark the rows matching ``where`` ABANDONED with ``reason`` and no error value (a failed
-    job's rows)."""
+    """Mark the open (PENDING, LEASED) rows matching ``where`` ABANDONED with ``reason`` and
+    no error value (a failed job's rows)."""
     s.execute(
         update(Individual)
         .where(*where, moving(Individual.status, [IndividualStatus.PENDING,
@@ -198,13 +198,7 @@ def fail_job(s, job_id: str, message: str, now, events: list | None = None) -> N
 
     Its rows still open (PENDING, LEASED) are ABANDONED: nothing of a failed job stays leased.
     """
-    _abandon(
-        s,
-        "the job failed",
-        now,
-        Individual.job_id == job_id,
-        Individual.status.in_([IndividualStatus.PENDING, IndividualStatus.LEASED]),
-    )
+    _abandon(s, "the job failed", now, Individual.job_id == job_id)
     s.execute(
         update(Job).where(Job.id == job_id, moving(Job.status, [JobStatus.QUEUED,
                                                                JobStatus.RUNNING,

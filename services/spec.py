@@ -507,7 +507,6 @@ class JobSpec(_Strict):
         return steps_per_design([m.validated() for m in self.maneuvers])
 
     def _check_cost_of(self, designs: int, field: str, what: str) -> None:
-
         caps = get_settings()
         runs = designs * len(self.maneuvers)
         if runs > caps.max_job_cost:

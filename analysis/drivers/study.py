@@ -31,11 +31,14 @@ class StudyDriver(JobDriver):
         self.lb, self.ub = [float(v) for v in lb], [float(v) for v in ub]
         self.options = dict(options)
         self.analysis: dict | None = None
+        self._designs: np.ndarray | None = None  #: the sample (derived: not in the state)
 
     def plan(self) -> Plan:
         if self.done:
             raise RuntimeError("plan: the study is done")
-        return Plan(sample(self.study, self.lb, self.ub, self.n, self.seed))
+        if self._designs is None:
+            self._designs = sample(self.study, self.lb, self.ub, self.n, self.seed)
+        return Plan(self._designs)
 
     def tell(self, omc: np.ndarray) -> None:
         designs = self.plan().designs

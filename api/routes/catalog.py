@@ -31,28 +31,9 @@ def list_maneuvers_route(user: CurrentUser):
     return [ManeuverEntry(**e) for e in maneuver_entries()]
 
 
-def _setting(name: str, prop: dict, default) -> SettingEntry:
-    kind = prop.get("type")
-    if kind is None:  # Optional[...] fields: anyOf [{type}, {type: null}]
-        kinds = [a.get("type") for a in prop.get("anyOf", []) if a.get("type") != "null"]
-        kind = kinds[0] if kinds else "string"
-        limits = next((a for a in prop.get("anyOf", []) if a.get("type") == kind), {})
-    else:
-        limits = prop
-    return SettingEntry(
-        name=name, type=kind, default=default, minimum=limits.get("minimum"),
-        maximum=limits.get("maximum"), exclusive_minimum=limits.get("exclusiveMinimum"),
-        exclusive_maximum=limits.get("exclusiveMaximum"), choices=limits.get("enum"),
-        description=prop.get("description", ""),
-    )  # fmt: skip
-
-
 @router.get("/optimizers", response_model=list[OptimizerEntry])
 def list_optimizers_route(user: CurrentUser):
     """Every optimizer strategy with its settings: type, default (the method's), limits."""
-    out = []
-    for e in optimizer_entries():
-        defaults = e["defaults"]
-        settings = [_setting(n, p, defaults.get(n)) for n, p in e["schema"]["properties"].items()]
-        out.append(OptimizerEntry(strategy=e["strategy"], title=e["title"], settings=settings))
-    return out
+    return [OptimizerEntry(strategy=e["strategy"], title=e["title"],
+                           settings=[SettingEntry(**s) for s in e["settings"]])
+            for e in optimizer_entries()]  # fmt: skip

@@ -138,7 +138,6 @@ class ModelCache:
     """
 
     def __init__(self) -> None:
-
         self._models: OrderedDict[str, TrainedMetaModel] = OrderedDict()
         self._fits: dict[str, Any] = {}  # job id -> Future of a running fit
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="metamodel-fit")
