@@ -69,8 +69,9 @@ from dataclasses import asdict, dataclass, field
 from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
-from scipy.stats import kendalltau
 
+from analysis.drivers.base import JobDriver
+from analysis.drivers.surrogate import TAU_MIN, SurrogateRankingDriver, split_omc
 from ga.base import DesignSpace, Objective, OptimizationResult
 from ga.factory import make_optimizer
 from sim.evaluation import evaluate
@@ -84,8 +85,17 @@ if TYPE_CHECKING:
     from sim.tire.parameters import MFParameterBatch
     from sim.vehicle.parameters import VehicleParameters
 
-#: Kendall τ below which a generation falls back to the simulator (pycma's lq-CMA-ES value).
-TAU_MIN = 0.85
+__all__ = [
+    "TAU_MIN",
+    "RealEvaluator",
+    "SimulatorEvaluator",
+    "SurrogateGeneration",
+    "SurrogateResult",
+    "doe_omc",
+    "plain_optimize",
+    "split_omc",
+    "surrogate_optimize",
+]
 
 
 class RealEvaluator(Protocol):
@@ -311,45 +321,6 @@ def _default_group(name: str) -> str:
         return name
 
 
-class _Ledger:
-    """Cost counters and the best simulated design."""
-
-    def __init__(self, objective: Objective, runs: Callable[[Sequence[str]], set[str]]) -> None:
-        self.objective = objective
-        self.runs = runs
-        self.full = self.partial = self.group_runs = 0
-        self.best_error = math.inf
-        self.best_x: np.ndarray | None = None
-        self.best_omc: np.ndarray | None = None
-        self.pool_x: list[np.ndarray] = []
-        self.pool_y: list[np.ndarray] = []
-
-    def charge(self, n: int, names: Sequence[str]) -> None:
-        self.group_runs += n * len(self.runs(names))
-
-    def record_full(self, X: np.ndarray, O: np.ndarray, err: np.ndarray) -> None:
-        self.full += X.shape[0]
-        self.pool_x.append(X.copy())
-        self.pool_y.append(O.copy())
-        i = int(np.argmin(err))
-        if err[i] < self.best_error:
-            self.best_error, self.best_x, self.best_omc = float(err[i]), X[i].copy(), O[i].copy()
-
-
-def _check_inputs(objective: Objective, space: DesignSpace, top_k_frac: float, min_top_k: int,
-                  tau_min: float) -> None:  # fmt: skip
-    if not objective.names:
-        raise ValueError("objective: needs OMC names")
-    if not 0.0 < top_k_frac <= 1.0:
-        raise ValueError(f"top_k_frac: must lie in (0, 1], got {top_k_frac}")
-    if isinstance(min_top_k, bool) or int(min_top_k) != min_top_k or min_top_k < 2:
-        raise ValueError(f"min_top_k: must be an integer >= 2, got {min_top_k}")
-    if not -1.0 <= tau_min <= 1.0:
-        raise ValueError(f"tau_min: must lie in [-1, 1], got {tau_min}")
-    if space.dim == 0:
-        raise ValueError("space: no design variables")
-
-
 def _cost_model(
     real_eval: object, names: Sequence[str], groups: Mapping[str, str] | None
 ) -> tuple[dict[str, str], Callable[[Sequence[str]], set[str]]]:
@@ -369,28 +340,60 @@ def _cost_model(
     return grp, lambda req: {grp[n] for n in req}
 
 
-def split_omc(
-    objective_names: Sequence[str],
-    use: set[str],
-    groups: Mapping[str, str],
-    runs: Callable[[Sequence[str]], set[str]],
-) -> tuple[list[str], list[str]]:
-    """(surrogate OMC, real OMC). A group is surrogate only if all its objective OMC are used
-    and the real OMC's request does not run it anyway (e.g. as a calibration ramp); repeated
-    until nothing changes."""
-    by_group: dict[str, list[str]] = {}
-    for n in objective_names:
-        by_group.setdefault(groups[n], []).append(n)
-    sur = {n for n in objective_names if n in use}
-    while True:
-        whole = {n for n in sur if all(m in sur for m in by_group[groups[n]])}
-        real = [n for n in objective_names if n not in whole]
-        ran = runs(real) if real else set()
-        new = {n for n in whole if groups[n] not in ran}
-        if new == sur:
-            break
-        sur = new
-    return [n for n in objective_names if n in sur], [n for n in objective_names if n not in sur]
+def cost_groups(real_eval: object, names: Sequence[str], groups: Mapping[str, str] | None
+                ) -> tuple[dict[str, str], dict[str, list[str]], Callable]:  # fmt: skip
+    """The drivers' cost model (``groups``, ``runs``: group → the groups a request for it
+    runs) and the request's runs function of :func:`_cost_model`."""
+    grp, runs = _cost_model(real_eval, names, groups)
+    one = {}
+    for n in names:
+        one.setdefault(grp[n], n)
+    return grp, {g: sorted(runs([n])) for g, n in one.items()}, runs
+
+
+def run_assisted(driver: JobDriver, real_eval, names: list[str],
+                 runs: Callable) -> SurrogateResult:  # fmt: skip
+    """The library loop over an assisted driver (:mod:`analysis.drivers.surrogate`): each
+    plan's rows simulated for its criteria by ``real_eval``, then the best simulated design
+    once more (the final confirmation) and the result with its counts."""
+    t_start = time.perf_counter()
+    initial_sur = tuple(driver.sur)
+    group_runs, prep_s = 0, 0.0
+    col = {n: j for j, n in enumerate(names)}
+    while not driver.done:
+        plan = driver.plan()
+        rows = plan.selected()
+        crit = names if plan.criteria is None else list(plan.criteria)
+        O = np.full((len(rows), len(names)), np.nan)
+        if crit and len(rows):
+            O[:, [col[c] for c in crit]] = real_eval(plan.designs[rows], crit)
+            group_runs += len(rows) * len(runs(crit))
+        work = driver.prepare(O)
+        t0 = time.perf_counter()
+        prepared = None if work is None else work()
+        prep_s += time.perf_counter() - t0
+        driver.tell(O, prepared)
+    history = [_generation(driver, g, r) for g, r in enumerate(driver.records)]
+    rep = driver.report()["surrogate"]
+    partial = sum(h.real_partial for h in history)
+    return _final(driver.optimizer, driver.best[1], driver.model,
+                  Objective.from_dict(driver.objective), names, real_eval, history,
+                  driver.fallbacks, driver.refits, initial_sur, t_start,
+                  driver.model_s + prep_s, rep["real_evaluations"], partial, group_runs,
+                  runs)  # fmt: skip
+
+
+def _generation(driver: JobDriver, g: int, r: dict) -> SurrogateGeneration:
+    """A driver's generation record as the library's history entry."""
+    lsq = driver.kind == "surrogate-jacobian"
+    return SurrogateGeneration(
+        g + 1 if lsq else g, r["mode"], int(r["population"]), int(r.get("k", 0)),
+        float(r.get("tau", math.nan)), int(r["full"]),
+        int(r["partial"] if lsq else r["unchecked"]),
+        math.inf if r["best_error"] is None else float(r["best_error"]),
+        float(r.get("best_meta_error", math.nan)), int(r["surrogate_omc"]),
+        bool(r.get("refit", False)),
+    )  # fmt: skip
 
 
 def surrogate_optimize(
@@ -410,7 +413,9 @@ def surrogate_optimize(
     refit: bool = False,
     refit_max_rows: int | None = 2000,
 ) -> SurrogateResult:
-    """Minimise the objective's ``Err`` with the meta-model ranking, the simulator checking.
+    """Minimise the objective's ``Err`` with the meta-model ranking, the simulator checking:
+    :class:`~analysis.drivers.surrogate.SurrogateRankingDriver` (the service's loop too) on
+    ``real_eval``.
 
     Parameters
     ----------
@@ -450,127 +455,29 @@ def surrogate_optimize(
     ValueError
         Mismatched names, invalid loop settings, ranges unavailable.
     """
-    _check_inputs(objective, space, top_k_frac, min_top_k, tau_min)
-    t_start = time.perf_counter()
-    if tuple(space.names) != tuple(metamodel.cv_names):
-        raise ValueError(f"space: design variables {list(space.names)} are not the meta-model's "
-                         f"CVs {list(metamodel.cv_names)}")  # fmt: skip
     names = list(objective.names)
-    modelled = set(metamodel.omc_names)
-    if objective.ranges is None:
-        absent = [n for n in names if n not in modelled]
-        if absent:
-            raise ValueError(f"objective: no ranges and no DoE for {', '.join(absent)}")
-        objective = objective.with_ranges_from(doe_omc(metamodel, names))
-    forced = None if use_omc is None else set(use_omc)
-    if forced is not None and not forced <= modelled:
-        raise ValueError(f"use_omc: not outputs of the meta-model: "
-                         f"{', '.join(sorted(forced - modelled))}")  # fmt: skip
-    grp, runs = _cost_model(real_eval, names, groups)
-    ledger = _Ledger(objective, runs)
-    model = metamodel
-    model_s = 0.0
-
-    def selection(m: TrainedMetaModel) -> tuple[list[str], list[str]]:
-        use = forced if forced is not None else set(m.gated)
-        return split_omc(names, {n for n in use if n in m.models}, grp, runs)
-
-    sur, real = selection(model)
-    initial_sur = tuple(sur)
-    col = {n: j for j, n in enumerate(names)}
-    opt = make_optimizer(strategy, space, objective, settings, seed)
-    history: list[SurrogateGeneration] = []
-    fallbacks = refits = 0
-    while not opt.done:
-        X = opt.ask()
-        n = X.shape[0]
-        O = np.full((n, len(names)), np.nan)
-        g = len(history)
-        if not sur:  # nothing to stand in for: an ordinary generation
-            O[:] = real_eval(X, names)
-            ledger.charge(n, names)
-            err = objective.error(O)
-            ledger.record_full(X, O, err)
-            opt.tell(fitness=err, omc=O)
-            history.append(SurrogateGeneration(g, "real", n, 0, math.nan, n, 0,
-                                               ledger.best_error, math.nan, 0))  # fmt: skip
-            continue
-        si, ri = [col[c] for c in sur], [col[c] for c in real]
-        if real:
-            O[:, ri] = real_eval(X, real)
-            ledger.charge(n, real)
-        t0 = time.perf_counter()
-        O[:, si] = model.predict(X, sur)
-        model_s += time.perf_counter() - t0
-        e_meta = objective.error(O)
-        k = min(n, max(int(min_top_k), math.ceil(top_k_frac * n)))
-        order = np.argsort(e_meta, kind="stable")
-        top, rest = order[:k], order[k:]
-        O_real = O.copy()
-        O_real[np.ix_(top, si)] = real_eval(X[top], sur)
-        ledger.charge(k, sur)
-        e_top = objective.error(O_real[top])
-        tau = float(kendalltau(e_meta[top], e_top).statistic) if k >= 2 else math.nan
-        if math.isfinite(tau) and tau >= tau_min:
-            told = e_meta.copy()
-            told[top] = e_top
-            if rest.size:
-                told[rest] = e_meta[rest] + max(0.0, float(e_top.max() - e_meta[rest].min()))
-            ledger.record_full(X[top], O_real[top], e_top)
-            ledger.partial += rest.size
-            opt.tell(fitness=told, omc=O_real)  # the rest's S columns are predictions
-            history.append(SurrogateGeneration(g, "surrogate", n, k, tau, k, int(rest.size),
-                                               ledger.best_error, float(e_meta.min()),
-                                               len(sur)))  # fmt: skip
-            continue
-        # fallback: everyone on the simulator
-        if rest.size:
-            O_real[np.ix_(rest, si)] = real_eval(X[rest], sur)
-            ledger.charge(int(rest.size), sur)
-        err = objective.error(O_real)
-        ledger.record_full(X, O_real, err)
-        opt.tell(fitness=err, omc=O_real)
-        fallbacks += 1
-        did_refit = False
-        if refit:
-            t0 = time.perf_counter()
-            model = _refit(metamodel, ledger, names, refit_max_rows)
-            model_s += time.perf_counter() - t0
-            refits += 1
-            did_refit = True
-            sur, real = selection(model)
-        history.append(SurrogateGeneration(g, "fallback", n, k, tau, n, 0, ledger.best_error,
-                                           float(e_meta.min()), len(si), did_refit))  # fmt: skip
-    return _final(opt, ledger, model, objective, names, real_eval, history, fallbacks, refits,
-                  initial_sur, t_start, model_s)  # fmt: skip
+    if not names:
+        raise ValueError("objective: needs OMC names")
+    grp, runs_map, runs = cost_groups(real_eval, names, groups)
+    driver = SurrogateRankingDriver(
+        strategy, space, objective, groups=grp, runs=runs_map, settings=settings, seed=seed,
+        model=metamodel, use_omc=use_omc, top_k_frac=top_k_frac, min_top_k=min_top_k,
+        tau_min=tau_min, refit=refit, refit_max_rows=refit_max_rows,
+    )  # fmt: skip
+    return run_assisted(driver, real_eval, names, runs)
 
 
-def _refit(
-    model: TrainedMetaModel, ledger: _Ledger, names: list[str], max_rows: int | None
-) -> TrainedMetaModel:
-    """The original model refitted on its DoE plus every design simulated in full so far
-    (each refit starts from the DoE, so no row enters twice; the per-OMC NaN policy drops
-    these rows for OMC outside the objective)."""
-    X = np.vstack(ledger.pool_x)
-    O = np.vstack(ledger.pool_y)
-    Y = np.full((X.shape[0], len(model.omc_names)), np.nan)
-    for j, n in enumerate(model.omc_names):
-        if n in names:
-            Y[:, j] = O[:, names.index(n)]
-    return model.refit(X, Y, cross_validate=True, max_rows=max_rows)
-
-
-def _final(opt, ledger: _Ledger, model: TrainedMetaModel | None, objective: Objective,
-           names: list[str], real_eval, history: list[SurrogateGeneration], fallbacks: int,
-           refits: int, initial_sur: tuple[str, ...], t_start: float,
-           model_s: float) -> SurrogateResult:  # fmt: skip
+def _final(opt, best_x: np.ndarray | None, model: TrainedMetaModel | None,
+           objective: Objective, names: list[str], real_eval,
+           history: list[SurrogateGeneration], fallbacks: int, refits: int,
+           initial_sur: tuple[str, ...], t_start: float, model_s: float, full: int,
+           partial: int, group_runs: int, runs: Callable) -> SurrogateResult:  # fmt: skip
     """Re-simulate the best simulated design; meta-model claim and actual error."""
-    if ledger.best_x is None:
+    if best_x is None:
         raise RuntimeError("surrogate_optimize: no design was simulated")
-    x = ledger.best_x[None, :]
+    x = best_x[None, :]
     O = np.asarray(real_eval(x, names), dtype=float)
-    ledger.charge(1, names)
-    ledger.full += 1
+    group_runs += len(runs(names))
     actual = float(objective.error(O)[0])
     meta_err, meta_omc = math.nan, None
     if model is not None:
@@ -583,9 +490,9 @@ def _final(opt, ledger: _Ledger, model: TrainedMetaModel | None, objective: Obje
         claim = np.where(np.isfinite(meta_omc), meta_omc, O[0])
         meta_err = float(objective.error(claim[None, :])[0])
     return SurrogateResult(
-        best_x=ledger.best_x.copy(), actual_error=actual, metamodel_error=meta_err,
-        real_evaluations=ledger.full, generations=len(history), fallbacks=fallbacks,
-        history=history, partial_evaluations=ledger.partial, group_runs=ledger.group_runs,
+        best_x=best_x.copy(), actual_error=actual, metamodel_error=meta_err,
+        real_evaluations=full + 1, generations=len(history), fallbacks=fallbacks,
+        history=history, partial_evaluations=partial, group_runs=group_runs,
         refits=refits, best_omc=O[0].copy(), metamodel_omc=meta_omc, surrogate_omc=initial_sur,
         stop_reason=opt.stop_reason, wall_s=time.perf_counter() - t_start, model_s=model_s,
         optimizer_result=opt.result(),
@@ -607,27 +514,30 @@ def plain_optimize(
     ``objective`` needs ranges (pass the surrogate run's for a comparable ``Err``), else they
     are measured on the first generation as usual. ``metamodel_error`` is NaN.
     """
-    _check_inputs(objective, space, 1.0, 2, 0.0)
+    if not objective.names:
+        raise ValueError("objective: needs OMC names")
+    if space.dim == 0:
+        raise ValueError("space: no design variables")
     t_start = time.perf_counter()
     names = list(objective.names)
     _, runs = _cost_model(real_eval, names, groups)
     opt = make_optimizer(strategy, space, objective, settings, seed)
-    ledger: _Ledger | None = None
     history: list[SurrogateGeneration] = []
+    full = group_runs = 0
+    best_error, best_x = math.inf, None
     while not opt.done:
         X = opt.ask()
         O = np.asarray(real_eval(X, names), dtype=float)
         if objective.ranges is None:
             objective = objective.with_ranges_from(O)
-        if ledger is None:
-            ledger = _Ledger(objective, runs)
-        ledger.charge(X.shape[0], names)
+        group_runs += X.shape[0] * len(runs(names))
         err = objective.error(O)
-        ledger.record_full(X, O, err)
+        full += X.shape[0]
+        i = int(np.argmin(err))
+        if err[i] < best_error:
+            best_error, best_x = float(err[i]), X[i].copy()
         opt.tell(fitness=err, omc=O)
         history.append(SurrogateGeneration(len(history), "real", X.shape[0], 0, math.nan,
-                                           X.shape[0], 0, ledger.best_error, math.nan,
-                                           0))  # fmt: skip
-    assert ledger is not None  # at least one generation (max_generations >= 1)
-    return _final(opt, ledger, None, objective, names, real_eval, history, 0, 0, (), t_start,
-                  0.0)  # fmt: skip
+                                           X.shape[0], 0, best_error, math.nan, 0))  # fmt: skip
+    return _final(opt, best_x, None, objective, names, real_eval, history, 0, 0, (), t_start,
+                  0.0, full, 0, group_runs, runs)  # fmt: skip

@@ -87,7 +87,10 @@ class IndividualOut(BaseModel):
     attempt: int
     eval_s: float | None
     scope: str | None = Field(
-        None, description="Surrogate jobs: 'partial' while only the real OMC are simulated"
+        None,
+        description="The criteria subset the row was last evaluated for, as the job's driver "
+        "named it (a meta-model-assisted job: 'partial' = the real OMC only, 'check'/"
+        "'fallback' = the rest of them); None: every OMC",
     )
     meta_error: float | None = Field(
         None, description="Surrogate jobs: the error the meta-model ranked this design by [%]"

@@ -38,9 +38,9 @@ _CACHE_SIZE = 8
 class BatchRequest:
     """One batch: individuals ``ids`` of ``generation`` of ``job_id`` (and their genomes).
 
-    ``scope`` is what the rows need: None every OMC of the job, ``"partial"`` only the
-    criteria of ``context["surrogate"]["real_omc"]`` (the maneuvers they need and the ramp
-    steers calibrating those); a batch has one scope.
+    ``scope`` is what the rows need: None every OMC of the job, else the criteria the job's
+    driver named for it (``context["scopes"]``, :mod:`services.rows`: only the maneuvers they
+    need and the ramp steers calibrating those run); a batch has one scope.
     """
 
     job_id: str
@@ -103,16 +103,15 @@ def _rows(values: np.ndarray) -> list[list[float | None]]:
 
 
 def scope_omc(context: dict, scope: str | None) -> list[str]:
-    """The OMC an evaluation of ``scope`` simulates (module docstring of
-    :mod:`services.coordinator.surrogate`)."""
+    """The OMC an evaluation of ``scope`` simulates: every OMC of the job (None), else the
+    criteria the job's driver named for the scope (``context["scopes"]``)."""
     if scope is None:
         return list(context["omc"])
-    if scope != "partial":
-        raise ValueError(f"scope: unknown '{scope}'")
-    sur = context.get("surrogate") or {}
-    if sur.get("real_omc") is None:
-        raise ValueError("scope 'partial': the job has no surrogate split yet")
-    return list(sur["real_omc"])
+    scopes = context.get("scopes") or {}
+    if scope not in scopes:
+        known = ", ".join(scopes) or "none"
+        raise ValueError(f"scope: '{scope}' is not one of the job's ({known})")
+    return list(scopes[scope])
 
 
 def _evaluate_scope(

@@ -2,7 +2,7 @@
 
 * :func:`store_batch_results` writes a batch's results **first-writer-wins**: a row is written
   only while it is not final (DONE/INVALID/ABANDONED/MODELED) and still needs the batch's
-  ``scope`` (a surrogate job re-opens partially evaluated rows for a full evaluation), so a
+  ``scope`` (a further plan of a generation re-opens rows for more criteria), so a
   batch delivered twice, or a late result after a re-dispatch, never duplicates or overwrites
   anything. Fitness events are
   appended in the same transaction once the job's error ranges are known.
@@ -74,7 +74,7 @@ def store_batch_results(db: Database, res: BatchResult) -> int:
             return 0
         objective = job.objective
         errors = None
-        full = res.scope is None  # a partial evaluation has no error of its own
+        full = res.scope is None  # a subset of the criteria has no error of its own
         if full and objective is not None and objective.get("ranges") is not None:
             errors = objective_of(objective).error(omc_matrix(res.omc, len(objective["names"])))
         current = {

@@ -238,7 +238,7 @@ class GateSpec(_Strict):
 
 
 class SurrogateSpec(_Strict):
-    """Surrogate-assisted optimization (:mod:`services.coordinator.surrogate`).
+    """Surrogate-assisted optimization (:mod:`analysis.drivers.surrogate`).
 
     Generation 0 simulates a Sobol' DoE of ``doe_size`` designs; one ``model`` per OMC is
     trained on it and ``folds``-fold cross-validated, and the quality gate

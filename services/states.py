@@ -29,10 +29,10 @@ class IndividualStatus(StrEnum):
     ABANDONED rows belong to a FAILED job: their batch raised, or got no result, in every
     attempt (or another batch of the job did); they carry the cause and no error value.
 
-    A surrogate-assisted job (:mod:`services.coordinator.surrogate`) also has rows the
-    meta-model stood in for: ``MODELED`` (final; ``meta_error`` set, ``error`` None, ``omc``
-    holds only the criteria the simulator gave), and rows whose partial evaluation is followed
-    by a full one (DONE with ``scope='partial'`` → PENDING with ``scope`` None).
+    A job whose driver has a model (:mod:`analysis.drivers.surrogate`) also has rows the
+    model stood in for: ``MODELED`` (final; ``meta_error`` set, ``error`` None, ``omc`` holds
+    only the criteria the simulator gave), and rows a further plan of their generation
+    evaluates again for more criteria (DONE/MODELED → PENDING in the plan's ``scope``).
     """
 
     PENDING = "PENDING"
@@ -72,9 +72,9 @@ JOB_TRANSITIONS: dict[JobStatus, frozenset[JobStatus]] = {
 }
 #: The same for individuals. PENDING → DONE/INVALID: a late result of an expired lease
 #: whose row was re-opened is still the first writer. DONE/MODELED/INVALID → PENDING: a
-#: surrogate job re-opens a row for a full evaluation (its partial one, or the model's
-#: stand-in, did not decide). DONE → MODELED: the model stood in for a partially simulated
-#: row. ABANDONED is final: a failed job's row never becomes a result.
+#: further plan of the row's generation evaluates it for more criteria. DONE → MODELED: the
+#: driver's model stood in for a partially simulated row. ABANDONED is final: a failed
+#: job's row never becomes a result.
 INDIVIDUAL_TRANSITIONS: dict[IndividualStatus, frozenset[IndividualStatus]] = {
     IndividualStatus.PENDING: frozenset({IndividualStatus.LEASED, IndividualStatus.DONE,
                                          IndividualStatus.INVALID,

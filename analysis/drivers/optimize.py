@@ -3,14 +3,14 @@ against the job's objective; a plan is the optimizer's next generation."""
 
 from __future__ import annotations
 
-import json
-from typing import ClassVar, Self
+from typing import Any, ClassVar, Self
 
 import numpy as np
 
-from analysis.drivers.base import JobDriver, Plan
+from analysis.drivers.base import JobDriver, Plan, Told
 from ga.base import DesignSpace, Objective, Optimizer
-from ga.factory import make_optimizer, optimizer_from_json
+from ga.factory import make_optimizer, needs_objective, optimizer_from_json
+from ga.objective_record import complete_ranges, objective_of
 
 
 class OptimizeDriver(JobDriver):
@@ -23,15 +23,21 @@ class OptimizeDriver(JobDriver):
     space:
         Design variables and bounds.
     objective:
-        Targets, weights and (optionally) ranges; ranges left ``None`` are measured on the
-        first told generation (the method's rule, :meth:`ga.base.Objective.with_ranges_from`).
+        Targets, weights and (optionally) ranges, as an :class:`~ga.base.Objective` or its
+        stored record (:mod:`ga.objective_record`, with ``given_ranges``); ranges left
+        ``None`` are measured on the first told generation (the method's rule,
+        :func:`ga.objective_record.complete_ranges`).
     """
 
     kind: ClassVar[str] = "optimize"
 
-    def __init__(self, strategy: str, space: DesignSpace, objective: Objective,
+    def __init__(self, strategy: str, space: DesignSpace, objective: Objective | dict,
                  settings: dict | None = None, seed: int = 0) -> None:  # fmt: skip
-        self.optimizer: Optimizer = make_optimizer(strategy, space, objective, settings, seed)
+        self.objective = objective.to_dict() if isinstance(objective, Objective) else objective
+        self.optimizer: Optimizer = make_optimizer(
+            strategy, space, objective_of(self.objective) if needs_objective(strategy) else None,
+            settings, seed,
+        )  # fmt: skip
 
     def plan(self) -> Plan:
         if self.done:
@@ -39,12 +45,30 @@ class OptimizeDriver(JobDriver):
         phase, start = self.optimizer.asking()
         return Plan(self.optimizer.ask(), phase, start)
 
-    def tell(self, omc: np.ndarray) -> None:
-        self.optimizer.tell(omc=np.asarray(omc, dtype=float))
+    def tell(self, omc: np.ndarray, prepared: Any = None) -> Told:
+        omc = np.asarray(omc, dtype=float)
+        if self.objective.get("ranges") is None:
+            self.objective = complete_ranges(self.objective, omc)
+        err = objective_of(self.objective).error(omc)
+        opt = self.optimizer
+        opt.tell(fitness=err, omc=omc)
+        rec = opt.history[-1] if getattr(opt, "history", None) else None
+        n = len(err)
+        return Told(fitness=err, best_error=float(np.min(err)),
+                    best_so_far=None if rec is None else rec.best_error,
+                    mutation_rate=None if rec is None else rec.mutation_rate,
+                    simulated=np.ones(n, dtype=bool), errors=err)  # fmt: skip
 
     @property
     def done(self) -> bool:
         return self.optimizer.done
+
+    def set_elapsed(self, seconds: float) -> None:
+        self.optimizer.set_elapsed(seconds)
+
+    @property
+    def stop_reason(self) -> str | None:
+        return self.optimizer.stop_reason
 
     def result(self) -> dict:
         if not self.done:
@@ -56,10 +80,13 @@ class OptimizeDriver(JobDriver):
                 "stop_reason": r.stop_reason}  # fmt: skip
 
     def state(self) -> dict:
-        return {"kind": self.kind, "optimizer": json.loads(self.optimizer.to_json())}
+        opt = self.optimizer
+        return {"kind": self.kind, "objective": self.objective,
+                "optimizer": {"strategy": opt.strategy, **opt.state()}}  # fmt: skip
 
     @classmethod
     def from_state(cls, state: dict) -> Self:
         driver = cls.__new__(cls)
+        driver.objective = state["objective"]
         driver.optimizer = optimizer_from_json(state["optimizer"])
         return driver

@@ -5,11 +5,11 @@ one plan, the study's sample (:func:`analysis.studies.sample`), then its analysi
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import ClassVar, Self
+from typing import Any, ClassVar, Self
 
 import numpy as np
 
-from analysis.drivers.base import JobDriver, Plan
+from analysis.drivers.base import DriverError, JobDriver, Plan, Told
 from analysis.studies import sample, study_result
 
 
@@ -40,11 +40,20 @@ class StudyDriver(JobDriver):
             self._designs = sample(self.study, self.lb, self.ub, self.n, self.seed)
         return Plan(self._designs)
 
-    def tell(self, omc: np.ndarray) -> None:
+    def tell(self, omc: np.ndarray, prepared: Any = None) -> Told:
+        """The sample's criteria: the analysis (:class:`DriverError` naming the study when it
+        cannot be computed, e.g. too many missing criteria). A study has no objective: every
+        row's error is 0."""
         designs = self.plan().designs
-        self.analysis = study_result(self.study, designs, np.asarray(omc, dtype=float),
-                                     self.omc_names, self.cv_names, self.lb, self.ub, n=self.n,
-                                     seed=self.seed, **self.options)  # fmt: skip
+        try:
+            self.analysis = study_result(self.study, designs, np.asarray(omc, dtype=float),
+                                         self.omc_names, self.cv_names, self.lb, self.ub,
+                                         n=self.n, seed=self.seed, **self.options)  # fmt: skip
+        except ValueError as exc:
+            raise DriverError(f"{self.study}: {exc}") from None
+        zero = np.zeros(len(designs))
+        return Told(fitness=zero, best_error=0.0, simulated=np.ones(len(designs), dtype=bool),
+                    errors=zero)  # fmt: skip
 
     @property
     def done(self) -> bool:

@@ -153,8 +153,8 @@ class Generation(Base):
     best_error: Mapped[float | None] = mapped_column(Float, nullable=True)
     median_error: Mapped[float | None] = mapped_column(Float, nullable=True)
     mutation_rate: Mapped[float | None] = mapped_column(Float, nullable=True)
-    #: Surrogate-assisted jobs: the generation's phase and check (``services.coordinator.
-    #: surrogate``); None for every other job.
+    #: The job driver's record of the generation (a meta-model-assisted job's step, check and
+    #: counts, :mod:`analysis.drivers.surrogate`); None for drivers without one.
     surrogate: Mapped[dict | None] = mapped_column(JSON, nullable=True)
     #: Composite strategies (``auto``, ``ga+lsq``; :mod:`ga.auto`): the phase that asked the
     #: generation (start, global, local) and, in the local phase, its least-squares start.
@@ -172,10 +172,10 @@ class Individual(Base):
     job's OMC names with ``None`` for a missing criterion. Results are first-writer-wins: a
     result is written only while the row is not DONE/INVALID/ABANDONED/MODELED.
 
-    Surrogate-assisted jobs: ``scope`` is what an evaluation of the row simulates (None: every
-    OMC of the job; ``"partial"``: only the job's ``context.surrogate.real_omc``, the other
-    columns stay None); ``meta_error`` and ``meta_omc`` are the meta-model's ranking error and
-    its OMC (simulated where the simulator gave them, predicted otherwise).
+    ``scope`` is what an evaluation of the row simulates: None every OMC of the job, else the
+    criteria the job's driver named for it (``context["scopes"]``; the other columns stay
+    None). ``meta_error`` and ``meta_omc`` are a driver's model's error and OMC of the row
+    (simulated where the simulator gave them, predicted otherwise).
     """
 
     __tablename__ = "individuals"

@@ -356,7 +356,9 @@ def test_surrogate_assisted_job_over_http(alice):
     assert sur["modeled"] == len(modeled)
     best = min(simulated, key=lambda r: r["error"])
     assert result["best_error"] == best["error"] == sur["actual_error"]
-    assert best["status"] == "DONE" and best["scope"] is None
+    # simulated in full: in one run (the DoE, scope None) or completed by the check
+    assert best["status"] == "DONE" and best["scope"] in (None, "check", "fallback")
+    assert all(v is not None for v in best["omc"])
     assert math.isfinite(sur["metamodel_error"])
     tir = alice.get(f"/v1/jobs/{job_id}/result.tir")
     assert tir.status_code == 200

@@ -132,7 +132,7 @@ def test_job_reproduces_the_library_run(service, executor, reference):
 
 
 def test_the_live_optimizer_is_reused_between_generations(service, executor, monkeypatch):
-    """An undisturbed CMA-ES job never restores its optimizer from the stored text (a restore
+    """An undisturbed CMA-ES job never restores its driver from the stored text (a restore
     replays the whole history: quadratic in the generations), and still ends with the
     library run's best individual; a new coordinator taking over mid-job restores once."""
     import services.coordinator.loop as loop
@@ -141,8 +141,8 @@ def test_the_live_optimizer_is_reused_between_generations(service, executor, mon
     data = {**SPEC, "optimizer": {"strategy": "cmaes",
                                   "settings": {"popsize": 6, "max_generations": 5}}}  # fmt: skip
     restores: list[int] = []
-    real = loop.optimizer_from_json
-    monkeypatch.setattr(loop, "optimizer_from_json", lambda t: restores.append(1) or real(t))
+    real = loop.restored_driver
+    monkeypatch.setattr(loop, "restored_driver", lambda *a: restores.append(1) or real(*a))
     job_id = _submit(db, settings, data)
     assert Coordinator(db, executor, settings).run_until_finished(job_id) == JobStatus.COMPLETED
     assert restores == []

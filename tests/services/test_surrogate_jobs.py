@@ -64,7 +64,9 @@ def test_surrogate_job_takes_the_library_decisions(service, executor, reference)
         simulated = [r for r in mine if r.error is not None]
         modeled = [r for r in mine if r.status == IndividualStatus.MODELED]
         assert all(r.meta_error is not None for r in mine)
-        assert all(r.scope is None for r in simulated)  # re-opened: simulated in full
+        # re-opened for the ramp steer (braking simulated before): every criterion stored
+        assert all(r.scope in ("check", "fallback") for r in simulated)
+        assert all(v is not None for r in simulated for v in r.omc)
         assert all(r.scope == "partial" for r in modeled)  # braking only
         if g.surrogate["mode"] == "surrogate":
             assert len(simulated) == k and len(modeled) == n - k
@@ -82,7 +84,7 @@ def test_surrogate_job_takes_the_library_decisions(service, executor, reference)
 
     # the best individual is simulated in full; re-simulated here, the same error
     best = min((r for r in rows if r.error is not None), key=lambda r: r.error)
-    assert best.status == IndividualStatus.DONE and best.scope is None
+    assert best.status == IndividualStatus.DONE and best.scope in (None, "check", "fallback")
     assert job.result["best_error"] == best.error
     ctx = job.context
     again = evaluate(np.array([best.genome]), MFParameterBatch.from_dict(
@@ -133,7 +135,7 @@ def test_late_partial_result_does_not_overwrite_a_full_one(service, executor):
         with db.transaction() as s:
             reopened = s.scalars(select(Individual).where(
                 Individual.job_id == job_id, Individual.generation == 1,
-                Individual.scope.is_(None), Individual.meta_error.is_not(None))).all()  # fmt: skip
+                Individual.scope == "check", Individual.meta_error.is_not(None))).all()  # fmt: skip
         if reopened:
             break
         executor.wait(0.02)
@@ -178,7 +180,7 @@ def test_a_running_fit_does_not_hold_up_other_jobs(service, executor, monkeypatc
     coordinator keeps stepping another job to its end; then the surrogate job goes on."""
     import threading
 
-    from services.coordinator import surrogate as sg
+    from analysis.drivers import surrogate as sg
 
     release = threading.Event()
     real_fit = sg.fit_model
@@ -206,7 +208,7 @@ def test_a_running_fit_does_not_hold_up_other_jobs(service, executor, monkeypatc
 def test_a_failed_fit_fails_the_job_with_the_reason(service, executor, monkeypatch):
     """A meta-model that cannot be fitted ends the job FAILED, naming the option and the
     cause; nothing of the DoE is lost."""
-    from services.coordinator import surrogate as sg
+    from analysis.drivers import surrogate as sg
 
     def broken_fit(*_args, **_kwargs):
         raise ValueError("singular kernel matrix")

@@ -30,7 +30,8 @@ class IndividualOut:
         reason (None | str):
         status (str):
         meta_error (float | None | Unset): Surrogate jobs: the error the meta-model ranked this design by [%]
-        scope (None | str | Unset): Surrogate jobs: 'partial' while only the real OMC are simulated
+        scope (None | str | Unset): The criteria subset the row was last evaluated for, as the job's driver named it (a
+            meta-model-assisted job: 'partial' = the real OMC only, 'check'/'fallback' = the rest of them); None: every OMC
     """
 
     attempt: int
