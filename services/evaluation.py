@@ -22,12 +22,11 @@ from typing import Any
 
 import numpy as np
 
+from services.context import JobContext
 from services.states import IndividualStatus
 from sim.evaluation import STATUS_OK, evaluate
-from sim.maneuvers.runner import maneuvers_for, resolve
+from sim.maneuvers.runner import maneuvers_for
 from sim.omc import get_omc
-from sim.tire.parameters import MFParameterBatch
-from sim.vehicle.parameters import VehicleParameters
 
 #: Simulation inputs per job id, most recently used last.
 _CACHE: OrderedDict[str, Any] = OrderedDict()
@@ -78,20 +77,16 @@ class SimulationInputs:
     cv_names: list[str]
 
 
-def simulation_inputs(job_id: str, context: dict) -> SimulationInputs:
+def simulation_inputs(job_id: str, context: JobContext | dict) -> SimulationInputs:
     """Cached :class:`SimulationInputs` of a job's context."""
     hit = _CACHE.get(job_id)
     if hit is not None:
         _CACHE.move_to_end(job_id)
         return hit
-
-    inputs = SimulationInputs(
-        base=MFParameterBatch.from_dict(context["base_tire"]["parameters"]),
-        vehicle=VehicleParameters.model_validate(context["vehicle"]),
-        maneuvers=resolve([(n, s) for n, s in context["maneuvers"]]),
-        omc=list(context["omc"]),
-        cv_names=list(context["cv_names"]),
-    )
+    ctx = JobContext.of(context)
+    inputs = SimulationInputs(base=ctx.base_tire.batch(), vehicle=ctx.vehicle_model(),
+                              maneuvers=ctx.maneuver_specs(), omc=list(ctx.omc),
+                              cv_names=list(ctx.cv_names))  # fmt: skip
     _CACHE[job_id] = inputs
     while len(_CACHE) > _CACHE_SIZE:
         _CACHE.popitem(last=False)
@@ -102,16 +97,16 @@ def _rows(values: np.ndarray) -> list[list[float | None]]:
     return [[None if not math.isfinite(v) else float(v) for v in row] for row in values]
 
 
-def scope_omc(context: dict, scope: str | None) -> list[str]:
+def scope_omc(context: JobContext | dict, scope: str | None) -> list[str]:
     """The OMC an evaluation of ``scope`` simulates: every OMC of the job (None), else the
-    criteria the job's driver named for the scope (``context["scopes"]``)."""
+    criteria the job's driver named for the scope (:attr:`JobContext.scopes`)."""
+    ctx = JobContext.of(context)
     if scope is None:
-        return list(context["omc"])
-    scopes = context.get("scopes") or {}
-    if scope not in scopes:
-        known = ", ".join(scopes) or "none"
+        return list(ctx.omc)
+    if scope not in ctx.scopes:
+        known = ", ".join(ctx.scopes) or "none"
         raise ValueError(f"scope: '{scope}' is not one of the job's ({known})")
-    return list(scopes[scope])
+    return list(ctx.scopes[scope])
 
 
 def _evaluate_scope(
@@ -205,17 +200,11 @@ def evaluate_batch(request: BatchRequest) -> BatchResult:
     )
 
 
-def simulate_tire_omc(context: dict, which: str = "target_tire") -> tuple[list, list[str]]:
+def simulate_tire_omc(context: JobContext | dict) -> tuple[list, list[str]]:
     """OMC of the context's target tire (``targets_from_tire``) and the missing reasons."""
-
-    tire = MFParameterBatch.from_dict(context[which]["parameters"])
-    ev = evaluate(
-        tire,
-        None,
-        VehicleParameters.model_validate(context["vehicle"]),
-        resolve([(n, s) for n, s in context["maneuvers"]]),
-        context["omc"],
-    )
+    ctx = JobContext.of(context)
+    ev = evaluate(ctx.target_tire.batch(), None, ctx.vehicle_model(), ctx.maneuver_specs(),
+                  ctx.omc)  # fmt: skip
     missing = [
         f"{n}: {ev.missing[0, j]}" for j, n in enumerate(ev.names) if not np.isfinite(ev.omc[0, j])
     ]

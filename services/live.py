@@ -22,13 +22,13 @@ from sqlalchemy.orm import Session
 
 from analysis.tire_curves import pure_curves
 from analysis.validation.compare import curve_loads, rising_branch
+from services.context import JobContext
 from services.db.models import Individual, Job
 from services.results import best_axle_parameters, omc_table
 from services.states import IndividualStatus
 from sim.axle_designs import TireSet
 from sim.maneuvers.runner import run_maneuvers
 from sim.tire.parameters import MFParameterBatch
-from sim.vehicle.parameters import VehicleParameters
 
 #: Slip angles [deg] of the tire curves (pure slip).
 CURVE_ALPHA_DEG = np.linspace(-15.0, 15.0, 61)
@@ -121,18 +121,18 @@ def ramp_steer_curves(
     return {k: out[k] for k in tires}
 
 
-def job_tires(context: dict, best_cvs: Mapping[str, float] | None) -> dict[str, TireSet]:
+def job_tires(context: JobContext | dict,
+              best_cvs: Mapping[str, float] | None) -> dict[str, TireSet]:  # fmt: skip
     """``{'base', 'target'?, 'best'?}``: the tires the job page compares (``best`` of a
     per-axle design is its ``(front, rear)`` pair)."""
-    tires: dict[str, TireSet] = {
-        "base": MFParameterBatch.from_dict(context["base_tire"]["parameters"])
-    }
-    if context.get("target_tire"):
-        tires["target"] = MFParameterBatch.from_dict(context["target_tire"]["parameters"])
+    ctx = JobContext.of(context)
+    tires: dict[str, TireSet] = {"base": ctx.base_tire.batch()}
+    if ctx.target_tire is not None:
+        tires["target"] = ctx.target_tire.batch()
     if best_cvs is not None:
-        genome = [float(best_cvs[n]) for n in context["cv_names"]]
+        genome = [float(best_cvs[n]) for n in ctx.cv_names]
         by_axle = {a: MFParameterBatch.from_dict(p)
-                   for a, p in best_axle_parameters(context, genome).items()}  # fmt: skip
+                   for a, p in best_axle_parameters(ctx, genome).items()}  # fmt: skip
         tires["best"] = by_axle["both"] if "both" in by_axle else (by_axle["front"],
                                                                     by_axle["rear"])  # fmt: skip
     return tires
@@ -149,17 +149,18 @@ def _single_tires(tires: Mapping[str, TireSet]) -> dict[str, MFParameterBatch]:
     return out
 
 
-def job_curves(context: dict, best_cvs: Mapping[str, float] | None) -> dict:
+def job_curves(context: JobContext | dict, best_cvs: Mapping[str, float] | None) -> dict:
     """Tire curves and ramp-steer overlay of the base, target (if any) and best tire.
 
     Takes plain data (the job's context and the best individual's CVs), so the caller can
     close its database transaction before these simulations run.
     """
 
-    vehicle = VehicleParameters.model_validate(context["vehicle"])
-    ramp = dict(dict(context.get("maneuvers") or []).get("ramp_steer") or {})
+    ctx = JobContext.of(context)
+    vehicle = ctx.vehicle_model()
+    ramp = ctx.maneuver_settings("ramp_steer") or {}
 
-    tires = job_tires(context, best_cvs)
+    tires = job_tires(ctx, best_cvs)
     loads = curve_loads(tires.get("target", tires["base"]))  # the same loads for every tire
     return {
         "tires": {label: tire_curves(t, loads) for label, t in _single_tires(tires).items()},

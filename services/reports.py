@@ -29,6 +29,7 @@ from analysis.validation.compare import (
     simulate_pair,
     tire_curve_distance,
 )
+from services.context import JobContext
 from sim.axle_designs import AXLES, TireSet, split_label
 from sim.tire.parameters import MFParameterBatch
 from sim.vehicle.parameters import VehicleParameters
@@ -49,12 +50,13 @@ class JobReport:
         return self
 
 
-def found_tire(context: dict, result: dict) -> TireSet:
+def found_tire(context: JobContext | dict, result: dict) -> TireSet:
     """The base tire with the result's changed MF parameters; a per-axle design's
     ``(front, rear)`` pair (``result["mf_parameters_by_axle"]``)."""
+    ctx = JobContext.of(context)
 
     def on_base(changed: dict) -> MFParameterBatch:
-        params = dict(context["base_tire"]["parameters"])
+        params = dict(ctx.base_tire.parameters)
         params.update(changed or {})
         return MFParameterBatch.from_dict(params)
 
@@ -71,11 +73,11 @@ def _tire_curve_rows(reference: MFParameterBatch, found: TireSet) -> dict[str, f
             for k, v in tire_curve_distance(reference, tire).items()}  # fmt: skip
 
 
-def _cv_rows(reference: MFParameterBatch, found: TireSet, context: dict) -> list[dict]:
+def _cv_rows(reference: MFParameterBatch, found: TireSet, ctx: JobContext) -> list[dict]:
     """:func:`analysis.validation.compare.cv_identification` of every design variable; a
     per-axle label is read off its axle's tire (a plain one off the front tire)."""
 
-    labels, lb, ub = context["cv_names"], context["lb"], context["ub"]
+    labels, lb, ub = ctx.cv_names, ctx.lb, ctx.ub
     if not isinstance(found, tuple):
         return cv_identification(reference, found, labels, lb, ub)
     rows = []
@@ -87,32 +89,28 @@ def _cv_rows(reference: MFParameterBatch, found: TireSet, context: dict) -> list
     return rows
 
 
-def comparison(context: dict, result: dict) -> dict:
+def comparison(context: JobContext | dict, result: dict) -> dict:
     """Simulate reference and found tire; ``{runs, signals, tire_curves, cvs, labels, ...}``."""
 
-    base = MFParameterBatch.from_dict(context["base_tire"]["parameters"])
-    target = context.get("target_tire")
-    if target is not None:
-        reference = MFParameterBatch.from_dict(target["parameters"])
-        labels = ("target tire", "found tire")
+    ctx = JobContext.of(context)
+    if ctx.target_tire is not None:
+        reference, labels = ctx.target_tire.batch(), ("target tire", "found tire")
     else:
-        reference = base
-        labels = ("base tire", "found tire")
-    found = found_tire(context, result)
-    vehicle = VehicleParameters.model_validate(context["vehicle"])
-    maneuvers = [(name, settings) for name, settings in context["maneuvers"]]
-    runs = simulate_pair(reference, found, vehicle, maneuvers)
+        reference, labels = ctx.base_tire.batch(), ("base tire", "found tire")
+    found = found_tire(ctx, result)
+    vehicle = ctx.vehicle_model()
+    runs = simulate_pair(reference, found, vehicle, list(ctx.maneuvers))
     signals = signal_nrms(runs)
     return {
         "reference": reference, "found": found, "labels": labels, "runs": runs,
         "signals": signals, "tire_curves": _tire_curve_rows(reference, found),
-        "cv_identification": _cv_rows(reference, found, context),
+        "cv_identification": _cv_rows(reference, found, ctx),
         "maneuver_errors": maneuver_errors(result.get("omc_table") or []),
         "vehicle": vehicle,
     }  # fmt: skip
 
 
-def _settings_table(spec: dict, context: dict, vehicle: VehicleParameters) -> dict:
+def _settings_table(spec: dict, ctx: JobContext, vehicle: VehicleParameters) -> dict:
     opt = spec.get("optimizer") or {}
     return {
         "optimizer": opt.get("strategy", "ga"),
@@ -120,19 +118,19 @@ def _settings_table(spec: dict, context: dict, vehicle: VehicleParameters) -> di
         "seed": spec.get("seed"),
         "design variables": {
             n: f"[{lo:.6g}, {hi:.6g}]"
-            for n, lo, hi in zip(context["cv_names"], context["lb"], context["ub"], strict=True)
+            for n, lo, hi in zip(ctx.cv_names, ctx.lb, ctx.ub, strict=True)
         },
-        "maneuvers": ", ".join(name for name, _ in context["maneuvers"]),
+        "maneuvers": ", ".join(name for name, _ in ctx.maneuvers),
         "vehicle": vehicle.name,
-        "base tire MF version": context["base_tire"].get("version"),
-        "criteria": len(context.get("omc") or []),
+        "base tire MF version": ctx.base_tire.version,
+        "criteria": len(ctx.omc),
     }
 
 
 def build_job_report(
     *,
     spec: dict,
-    context: dict,
+    context: JobContext | dict,
     result: dict,
     generations: list[dict],
     title: str | None = None,
@@ -142,7 +140,8 @@ def build_job_report(
 ) -> JobReport:
     """The report of a finished job (its stored spec, context, result and generations)."""
 
-    cmp = comparison(context, result)
+    ctx = JobContext.of(context)
+    cmp = comparison(ctx, result)
     labels = cmp["labels"]
     images = {"convergence": convergence_png(generations, title or "")}
     images.update(maneuver_pngs(cmp["runs"], labels))
@@ -153,7 +152,7 @@ def build_job_report(
         "status": result.get("status"),
         "best_error": result.get("best_error"),
         "stop_reason": result.get("stop_reason"),
-        "settings": _settings_table(spec, context, cmp["vehicle"]),
+        "settings": _settings_table(spec, ctx, cmp["vehicle"]),
         "generations": generations,
         "omc_table": result.get("omc_table") or [],
         "maneuver_errors": cmp["maneuver_errors"],

@@ -4,19 +4,22 @@ from __future__ import annotations
 
 import numpy as np
 
+from services.context import JobContext
 from services.objective import criterion_errors, deviations_in_resolutions
 from sim.axle_designs import design_tires
 from sim.tire.parameters import MFParameterBatch
 from sim.tire.tir_io import format_tir, parse_tir
 
 
-def best_axle_parameters(context: dict, cvs: list[float]) -> dict[str, dict[str, float]]:
+def best_axle_parameters(context: JobContext | dict,
+                         cvs: list[float]) -> dict[str, dict[str, float]]:  # fmt: skip
     """MF parameters (SI) of the base tire with the best CVs (``cv_to_mf``, verified):
     ``{"both": params}``, or ``{"front": ..., "rear": ...}`` for a per-axle design
     (:mod:`sim.axle_designs`)."""
 
-    base = MFParameterBatch.from_dict(context["base_tire"]["parameters"])
-    tires, _ok, _why = design_tires(np.asarray([cvs], dtype=float), base, context["cv_names"])
+    ctx = JobContext.of(context)
+    tires, _ok, _why = design_tires(np.asarray([cvs], dtype=float), ctx.base_tire.batch(),
+                                    ctx.cv_names)  # fmt: skip
     pairs = {"both": tires} if isinstance(tires, MFParameterBatch) else dict(
         zip(("front", "rear"), tires, strict=True))  # fmt: skip
     return {a: {k: float(v[0]) for k, v in t.values.items()} for a, t in pairs.items()}
@@ -70,7 +73,7 @@ def normalisation_summary(objective: dict, table: list[dict]) -> dict:
 def build_result(
     *,
     status: str,
-    context: dict,
+    context: JobContext | dict,
     objective: dict,
     best: dict | None,
     stop_reason: str | None,
@@ -96,13 +99,14 @@ def build_result(
     }
     if best is None:
         return out
-    out["cvs"] = dict(zip(context["cv_names"], best["genome"], strict=True))
+    ctx = JobContext.of(context)
+    out["cvs"] = dict(zip(ctx.cv_names, best["genome"], strict=True))
     out["omc_table"] = omc_table(objective, best["omc"])
     out["normalisation"] = normalisation_summary(objective, out["omc_table"])
     out["best_individual"] = {"generation": best["generation"], "index": best["index"]}
-    base = context["base_tire"]["parameters"]
+    base = ctx.base_tire.parameters
     by_axle = {a: {k: v for k, v in params.items() if base.get(k) != v}
-               for a, params in best_axle_parameters(context, best["genome"]).items()}  # fmt: skip
+               for a, params in best_axle_parameters(ctx, best["genome"]).items()}  # fmt: skip
     if "both" in by_axle:
         out["mf_parameters"] = by_axle["both"]
     else:  # per-axle design: the front tire as the result's tire, both by axle
@@ -117,7 +121,7 @@ def result_axles(result: dict) -> tuple[str, ...]:
         "both",)  # fmt: skip
 
 
-def result_tir_text(context: dict, result: dict, axle: str = "both") -> str:
+def result_tir_text(context: JobContext | dict, result: dict, axle: str = "both") -> str:
     """A ``.tir`` file: the base tire's text with the best tire's changed MF parameters
     (``result["mf_parameters"]``, computed once when the result was built) written in.
 
@@ -138,6 +142,6 @@ def result_tir_text(context: dict, result: dict, axle: str = "both") -> str:
     else:
         raise ValueError(f"axle: '{axle}' has no tire of its own in this result (its tires: "
                          f"{', '.join(result_axles(result))})")  # fmt: skip
-    base = parse_tir(context["base_tire"]["tir"])
+    base = parse_tir(JobContext.of(context).base_tire.tir)
     changed = {k: v for k, v in params.items() if k in base.params}
     return format_tir(base, changed)

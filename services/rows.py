@@ -15,6 +15,7 @@ from sqlalchemy import func, insert, select, update
 from sqlalchemy.orm import Session
 
 from analysis.drivers import Plan, Told
+from services.context import JobContext
 from services.db.models import Generation, Individual, Job, utcnow
 from services.objective import complete_ranges, objective_of, omc_matrix
 from services.results_store import fail_lost_rows, individual_payload
@@ -32,10 +33,9 @@ def _scope(job: Job, plan: Plan) -> str | None:
     """The rows' scope of ``plan`` (None: every criterion), its criteria put in the context."""
     if plan.criteria is None:
         return None
-    scopes = dict((job.context or {}).get("scopes") or {})
-    if scopes.get(plan.step) != list(plan.criteria):
-        scopes[plan.step] = list(plan.criteria)
-        job.context = {**job.context, "scopes": scopes}
+    ctx = JobContext.from_stored(job.context)
+    if ctx.scopes.get(plan.step) != list(plan.criteria):
+        job.context = ctx.changed(scopes={**ctx.scopes, plan.step: list(plan.criteria)}).stored()
     return plan.step
 
 
@@ -64,7 +64,8 @@ def insert_generation(s: Session, job: Job, number: int, plan: Plan, state: str)
     s.add(Generation(job_id=job.id, number=number, status=GenerationStatus.EVALUATING,
                      size=len(plan.designs), optimizer_state=state, phase=plan.phase,
                      lsq_start=plan.start, surrogate=plan.record))  # fmt: skip
-    names, scope = job.context["cv_names"], _scope(job, plan)
+    scope = _scope(job, plan)
+    names = JobContext.from_stored(job.context).cv_names
     status = IndividualStatus.MODELED if plan.criteria == () else IndividualStatus.PENDING
     s.execute(insert(Individual.__table__), [
         {"job_id": job.id, "generation": number, "index": i, "genome": [float(v) for v in x],

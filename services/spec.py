@@ -36,6 +36,7 @@ from ga.factory import (
     validated_settings,
 )
 from services.config import get_settings
+from services.context import JobContext, TireRecord
 from sim.axle_designs import axle_columns, axle_label
 from sim.maneuvers.catalogue import (
     DEFAULT_MANEUVERS,
@@ -546,11 +547,8 @@ def _resolve_tire(field: str, ref: TireRef, lookup: TireLookup) -> dict:
 
 
 def resolve_spec(spec: JobSpec, lookup: TireLookup) -> dict:
-    """The job's evaluation context as JSON-compatible data (stored in ``Job.context``).
-
-    Keys: ``base_tire`` and ``target_tire`` (``{'parameters', 'version', 'tir'}``; the latter
-    ``None`` unless ``targets_from_tire``), ``vehicle`` (field dict), ``maneuvers``
-    (``[[name, settings], …]``), ``omc`` (objective order), ``cv_names``, ``lb``, ``ub``.
+    """The job's evaluation context (:class:`services.context.JobContext`) in its stored
+    JSON form (``Job.context``); readers use :meth:`JobContext.from_stored`.
 
     Raises
     ------
@@ -576,21 +574,19 @@ def resolve_spec(spec: JobSpec, lookup: TireLookup) -> dict:
         except ValueError as exc:
             raise SpecError(f"design_variables[{i}]", str(exc)) from None
     vehicle = vehicle_parameters(spec.vehicle)
-    return {
-        "base_tire": {k: base[k] for k in ("parameters", "version", "tir")},
-        "target_tire": None
-        if target_tire is None
-        else {k: target_tire[k] for k in ("parameters", "version", "tir")},
-        "vehicle": vehicle.model_dump(mode="json"),
-        "maneuvers": [[m.name, dict(m.settings)] for m in spec.maneuvers],
-        "omc": spec.target_omc_names(),
-        "cv_names": spec.design_labels(),
-        "lb": [b[0] for b in bounds],
-        "ub": [b[1] for b in bounds],
-        "surrogate": None
-        if spec.optimizer.surrogate is None
-        else spec.optimizer.surrogate.model_dump(mode="json"),
-    }
+
+    def record(t: dict) -> TireRecord:
+        return TireRecord(t["parameters"], t["version"], t["tir"])
+
+    sur = spec.optimizer.surrogate
+    return JobContext(
+        base_tire=record(base), target_tire=None if target_tire is None else record(target_tire),
+        vehicle=vehicle.model_dump(mode="json"),
+        maneuvers=[(m.name, dict(m.settings)) for m in spec.maneuvers],
+        omc=spec.target_omc_names(), cv_names=spec.design_labels(),
+        lb=[b[0] for b in bounds], ub=[b[1] for b in bounds],
+        surrogate=None if sur is None else sur.model_dump(mode="json"),
+    ).stored()  # fmt: skip
 
 
 def objective_from_spec(

@@ -37,6 +37,7 @@ from sqlalchemy.orm import Session, defer
 from analysis.drivers import DriverError, JobDriver, Plan
 from services import rows as store
 from services.config import Settings
+from services.context import JobContext
 from services.db.engine import Database
 from services.db.events import append_event, append_events
 from services.db.models import Job, utcnow
@@ -201,15 +202,15 @@ class Coordinator:
         """QUEUED → RUNNING: targets (simulated if from a tire), the driver's first plan."""
         with self.db.transaction() as s:
             job = s.get(Job, job_id)
-            spec, context = JobSpec.model_validate(job.spec), job.context
-        context, objective, dropped = job_objective(spec, context)
-        driver = job_driver(spec, context, objective)
+            spec, ctx = JobSpec.model_validate(job.spec), JobContext.from_stored(job.context)
+        ctx, objective, dropped = job_objective(spec, ctx)
+        driver = job_driver(spec, ctx, objective)
         plan, state = driver.plan(), json.dumps(driver.state())
         with self.db.transaction() as s:
             job = s.get(Job, job_id, with_for_update=True)
             if job.status != JobStatus.QUEUED:  # cancelled meanwhile, or another coordinator
                 return
-            job.objective, job.context = objective, context
+            job.objective, job.context = objective, ctx.stored()
             move(job, JobStatus.RUNNING)
             job.started_at = utcnow()
             store.insert_generation(s, job, 0, plan, state)
@@ -235,7 +236,7 @@ class Coordinator:
             driver = self._restore(job, gen.optimizer_state)
             plan = driver.plan()
             rows = store.generation_rows(s, job_id, gen.number)
-            omc = omc_matrix([rows[i].omc for i in plan.selected()], len(job.context["omc"]))
+            omc = omc_matrix([rows[i].omc for i in plan.selected()], len(job.objective["names"]))
             events: list = []
             store.complete_objective(job, gen.number, rows, events)
             prepared = self._prepared(job_id, gen.optimizer_state, driver, omc)
@@ -287,7 +288,7 @@ class Coordinator:
         hit = self._live.pop(job.id, None)
         if hit is not None and hit[0] == state:
             return hit[1]
-        return restored_driver(state, job.objective, job.context)
+        return restored_driver(state, job.objective, JobContext.from_stored(job.context))
 
     def _prepared(self, job_id: str, state: str, driver: JobDriver, omc):
         """The value of the driver's preparation for ``omc``, :data:`_WAIT` while it runs on

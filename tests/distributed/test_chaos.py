@@ -225,7 +225,8 @@ def test_a_batch_that_raises_fails_the_job_within_the_attempt_cap(pg_service, pr
     job = pg_service.job(job_id)
     msg = job.error_message
     assert f"failed {MAX_ATTEMPTS} of {MAX_ATTEMPTS} attempts on " in msg, msg
-    assert "ValidationError" in msg and "mass" in msg and "(at services/evaluation.py:" in msg
+    assert "ValidationError" in msg and "mass" in msg
+    assert "(at services/context.py:" in msg and "in vehicle_model" in msg  # the stored context
     rows = pg_service.rows(job_id)
     assert {r.generation for r in rows} == {0}
     assert all(1 <= r.attempt <= MAX_ATTEMPTS for r in rows)

@@ -396,3 +396,38 @@ def test_an_auto_job_taken_over_in_either_phase_ends_as_the_library_run(
     assert phases == [(h.phase, h.start) for h in ref[0].history]
     assert phases[:3] == [("start", None), ("global", None), ("global", None)]
     assert all(p == "local" and k in (0, 1) for p, k in phases[3:])
+
+
+def test_a_generation_stored_before_drivers_resumes_to_the_same_result(service, reference):
+    """A database written by the version before job drivers holds the optimizer's own JSON
+    in ``generations.optimizer_state``: a coordinator of this version wraps it (with the job's
+    objective) and ends with the uninterrupted run's result."""
+    import json
+
+    db, settings = service
+    job_id = _submit(db, settings)
+    first = LocalExecutor(2)
+    coord = Coordinator(db, first, settings)
+    coord.start()
+    for _ in range(5000):  # until generation 2 is stored
+        coord.run_once()
+        with db.transaction() as s:
+            gen = s.scalars(select(Generation).where(
+                Generation.job_id == job_id, Generation.number == 2)).first()  # fmt: skip
+            if gen is not None:
+                state = json.loads(gen.optimizer_state)
+                assert state["kind"] == "optimize"
+                gen.optimizer_state = json.dumps(state["optimizer"])  # the old format
+                break
+        first.wait(0.02)
+    else:
+        pytest.fail("generation 2 was never stored")
+    coord.release()
+    first.close()
+    second = LocalExecutor(2)
+    try:
+        status = Coordinator(db, second, settings).run_until_finished(job_id, timeout_s=300)
+    finally:
+        second.close()
+    assert status == JobStatus.COMPLETED, _job(db, job_id).error_message
+    _assert_same_result(_job(db, job_id).result, reference)
