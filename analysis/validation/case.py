@@ -101,7 +101,7 @@ QUICK_OPTIMIZER: dict = {
                  "max_generations": 160, "target_error": 1.0},
 }  # fmt: skip
 #: ``--quick --surrogate``: least squares alone (the meta-model supplies Jacobian rows,
-#: :mod:`services.coordinator.surrogate_lsq`), with the restarts of ADR 0018.
+#: :class:`analysis.drivers.SurrogateJacobianDriver`), with the restarts of ADR 0018.
 QUICK_LSQ_OPTIMIZER: dict = {
     "strategy": "lsq",
     "settings": {"init_samples": 24, "max_generations": 160, "target_error": 1.0,

@@ -6,7 +6,8 @@ Create Date: 2026-12-13
 
 Adds nullable columns only (existing rows keep their meaning: scope None = every OMC):
 ``generations.surrogate`` (JSON), ``individuals.scope`` (String 16), ``individuals.meta_error``
-(Float), ``individuals.meta_omc`` (JSON). See ``services/coordinator/surrogate.py``.
+(Float), ``individuals.meta_omc`` (JSON). See ``analysis/drivers/surrogate.py`` (formerly
+``services/coordinator/surrogate.py``).
 """
 
 from __future__ import annotations
