@@ -70,7 +70,8 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
-from analysis.drivers.base import JobDriver
+from analysis.drivers.base import JobDriver, Plan
+from analysis.drivers.loop import run as run_driver
 from analysis.drivers.surrogate import TAU_MIN, SurrogateRankingDriver, split_omc
 from ga.base import DesignSpace, Objective, OptimizationResult
 from ga.factory import make_optimizer
@@ -358,29 +359,27 @@ def run_assisted(driver: JobDriver, real_eval, names: list[str],
     once more (the final confirmation) and the result with its counts."""
     t_start = time.perf_counter()
     initial_sur = tuple(driver.sur)
-    group_runs, prep_s = 0, 0.0
+    group_runs = 0
     col = {n: j for j, n in enumerate(names)}
-    while not driver.done:
-        plan = driver.plan()
+
+    def evaluate(plan: Plan) -> np.ndarray:
+        nonlocal group_runs
         rows = plan.selected()
         crit = names if plan.criteria is None else list(plan.criteria)
         O = np.full((len(rows), len(names)), np.nan)
         if crit and len(rows):
             O[:, [col[c] for c in crit]] = real_eval(plan.designs[rows], crit)
             group_runs += len(rows) * len(runs(crit))
-        work = driver.prepare(O)
-        t0 = time.perf_counter()
-        prepared = None if work is None else work()
-        prep_s += time.perf_counter() - t0
-        driver.tell(O, prepared)
+        return O
+
+    run_driver(driver, evaluate)
     history = [_generation(driver, g, r) for g, r in enumerate(driver.records)]
     rep = driver.report()["surrogate"]
     partial = sum(h.real_partial for h in history)
     return _final(driver.optimizer, driver.best[1], driver.model,
                   Objective.from_dict(driver.objective), names, real_eval, history,
-                  driver.fallbacks, driver.refits, initial_sur, t_start,
-                  driver.model_s + prep_s, rep["real_evaluations"], partial, group_runs,
-                  runs)  # fmt: skip
+                  driver.fallbacks, driver.refits, initial_sur, t_start, driver.model_s,
+                  rep["real_evaluations"], partial, group_runs, runs)  # fmt: skip
 
 
 def _generation(driver: JobDriver, g: int, r: dict) -> SurrogateGeneration:

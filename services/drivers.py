@@ -18,7 +18,7 @@ from ga.base import SettingsError
 from ga.factory import surrogate_assist
 from services.context import JobContext
 from services.evaluation import simulate_tire_omc
-from services.spec import STUDY_KINDS, JobSpec, objective_from_spec
+from services.spec import STUDY_KINDS, GateSpec, JobSpec, objective_from_spec
 from sim.maneuvers.runner import maneuvers_for
 from sim.omc import get_omc
 
@@ -67,9 +67,7 @@ def job_driver(spec: JobSpec, ctx: JobContext, objective: dict) -> JobDriver:
         if sur is None:
             return OptimizeDriver(strategy, space, objective, settings, spec.seed)
         groups, runs = cost_model(ctx)
-        gate = dict(sur.get("gate") or {})
-        if "slope_min" in gate:
-            gate["slope"] = [gate.pop("slope_min"), gate.pop("slope_max")]
+        gate = GateSpec.model_validate(sur.get("gate") or {}).gate_fields()
         fit = {"kind": sur["model"], "folds": int(sur["folds"]), "seed": spec.seed,
                "lb": ctx.lb, "ub": ctx.ub, "doe_size": int(sur["doe_size"]),
                "gate": gate}  # fmt: skip

@@ -6,7 +6,7 @@ from __future__ import annotations
 from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 
-from analysis.drivers import JobDriver
+from analysis.drivers import JobDriver, StudyDriver
 from services.db.models import Generation, Individual, Job, utcnow
 from services.results import build_result
 from services.states import GenerationStatus, JobStatus
@@ -30,11 +30,10 @@ def job_result(s: Session, job: Job, status: str, stop_reason: str | None,
     result = build_result(status=status, context=job.context, objective=job.objective,
                           best=best_d, stop_reason=stop_reason, generations=int(gens or 0),
                           evaluations=job.evaluations, wall_s=wall)  # fmt: skip
-    if driver is None:
-        return result
-    if status == JobStatus.COMPLETED and "analysis" in (done := driver.result()):
-        result.update(kind=done["kind"], best_error=None, cvs={}, omc_table=[],
-                      best_individual=None, mf_parameters={}, analysis=done["analysis"],
-                      stop_reason=f"{done['kind']} study complete")  # fmt: skip
-    result.update(driver.report())
+    if isinstance(driver, StudyDriver) and status == JobStatus.COMPLETED:
+        result.update(kind=driver.study, best_error=None, cvs={}, omc_table=[],
+                      best_individual=None, mf_parameters={}, analysis=driver.analysis,
+                      stop_reason=f"{driver.study} study complete")  # fmt: skip
+    if driver is not None:
+        result.update(driver.report())
     return result

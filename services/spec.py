@@ -230,12 +230,18 @@ class GateSpec(_Strict):
     min_samples: int = Field(default=16, ge=4, le=100_000)
     max_missing_frac: float = Field(default=0.1, ge=0, le=1)
 
+    def gate_fields(self) -> dict:
+        """The :class:`analysis.metamodel.QualityGate` keywords (JSON: ``slope`` a pair)."""
+        d = self.model_dump()
+        slope = [d.pop("slope_min"), d.pop("slope_max")]
+        return {**d, "slope": slope}
+
     def quality_gate(self):
         # deferred: start-up: scikit-learn loads only when a meta-model is fitted
         from analysis.metamodel import QualityGate
 
-        d = self.model_dump()
-        return QualityGate(slope=(d.pop("slope_min"), d.pop("slope_max")), **d)
+        fields = self.gate_fields()
+        return QualityGate(**{**fields, "slope": tuple(fields["slope"])})
 
 
 class SurrogateSpec(_Strict):

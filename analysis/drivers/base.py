@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, ClassVar, Self
 
 import numpy as np
@@ -106,7 +106,7 @@ class Told:
     modeled: np.ndarray | None = None
     meta_error: np.ndarray | None = None
     meta_omc: np.ndarray | None = None
-    record: dict | None = field(default=None)
+    record: dict | None = None
 
 
 class JobDriver(ABC):
@@ -116,9 +116,6 @@ class JobDriver(ABC):
     bit-identically."""
 
     kind: ClassVar[str]
-    #: The job's objective record (:mod:`ga.objective_record`) as the driver holds it, its
-    #: ranges completed on generation 0; ``None`` for a driver without one (a study).
-    objective: dict | None = None
 
     @abstractmethod
     def plan(self) -> Plan:
@@ -166,6 +163,34 @@ class JobDriver(ABC):
     @abstractmethod
     def from_state(cls, state: dict) -> Self:
         """Restore from :meth:`state`."""
+
+
+class SearchDriver(JobDriver):
+    """A driver around an optimizer (``self.optimizer``, :mod:`ga`): its clock, its stop
+    reason and the figures of its last told generation."""
+
+    optimizer: Any
+
+    @property
+    def done(self) -> bool:
+        return self.optimizer.done
+
+    def set_elapsed(self, seconds: float) -> None:
+        self.optimizer.set_elapsed(seconds)
+
+    @property
+    def stop_reason(self) -> str | None:
+        return self.optimizer.stop_reason
+
+    def figures(self) -> tuple[float | None, float | None]:
+        """(best told error so far, mutation rate) of the optimizer's last generation."""
+        opt = self.optimizer
+        rec = opt.history[-1] if getattr(opt, "history", None) else None
+        return (None, None) if rec is None else (rec.best_error, rec.mutation_rate)
+
+    def optimizer_state(self) -> dict:
+        """The optimizer's exact state (what :func:`ga.factory.optimizer_from_json` reads)."""
+        return {"strategy": self.optimizer.strategy, **self.optimizer.state()}
 
 
 def json_rows(a: np.ndarray | None) -> list | None:

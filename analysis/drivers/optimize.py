@@ -7,13 +7,13 @@ from typing import Any, ClassVar, Self
 
 import numpy as np
 
-from analysis.drivers.base import JobDriver, Plan, Told
+from analysis.drivers.base import Plan, SearchDriver, Told
 from ga.base import DesignSpace, Objective, Optimizer
 from ga.factory import make_optimizer, needs_objective, optimizer_from_json
 from ga.objective_record import complete_ranges, objective_of
 
 
-class OptimizeDriver(JobDriver):
+class OptimizeDriver(SearchDriver):
     """Search the design variables for the objective's targets.
 
     Parameters
@@ -50,25 +50,11 @@ class OptimizeDriver(JobDriver):
         if self.objective.get("ranges") is None:
             self.objective = complete_ranges(self.objective, omc)
         err = objective_of(self.objective).error(omc)
-        opt = self.optimizer
-        opt.tell(fitness=err, omc=omc)
-        rec = opt.history[-1] if getattr(opt, "history", None) else None
-        n = len(err)
-        return Told(fitness=err, best_error=float(np.min(err)),
-                    best_so_far=None if rec is None else rec.best_error,
-                    mutation_rate=None if rec is None else rec.mutation_rate,
-                    simulated=np.ones(n, dtype=bool), errors=err)  # fmt: skip
-
-    @property
-    def done(self) -> bool:
-        return self.optimizer.done
-
-    def set_elapsed(self, seconds: float) -> None:
-        self.optimizer.set_elapsed(seconds)
-
-    @property
-    def stop_reason(self) -> str | None:
-        return self.optimizer.stop_reason
+        self.optimizer.tell(fitness=err, omc=omc)
+        best_so_far, mutation = self.figures()
+        return Told(fitness=err, best_error=float(np.min(err)), best_so_far=best_so_far,
+                    mutation_rate=mutation, simulated=np.ones(len(err), dtype=bool),
+                    errors=err)  # fmt: skip
 
     def result(self) -> dict:
         if not self.done:
@@ -80,9 +66,8 @@ class OptimizeDriver(JobDriver):
                 "stop_reason": r.stop_reason}  # fmt: skip
 
     def state(self) -> dict:
-        opt = self.optimizer
         return {"kind": self.kind, "objective": self.objective,
-                "optimizer": {"strategy": opt.strategy, **opt.state()}}  # fmt: skip
+                "optimizer": self.optimizer_state()}  # fmt: skip
 
     @classmethod
     def from_state(cls, state: dict) -> Self:

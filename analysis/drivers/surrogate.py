@@ -43,7 +43,7 @@ from typing import TYPE_CHECKING, Any, ClassVar, Self
 import numpy as np
 from scipy.stats import kendalltau
 
-from analysis.drivers.base import DriverError, JobDriver, Plan, Told, array_rows, json_rows
+from analysis.drivers.base import DriverError, Plan, SearchDriver, Told, array_rows, json_rows
 from analysis.studies import sample
 from ga.base import DesignSpace, Objective
 from ga.factory import make_optimizer, optimizer_from_json
@@ -150,7 +150,7 @@ def gate_report(model: TrainedMetaModel) -> dict[str, Any]:
 
 
 # ---------------------------------------------------------------------------- drivers
-class _AssistedDriver(JobDriver):
+class _AssistedDriver(SearchDriver):
     """What both assisted drivers share: the DoE and the model, the split, the best simulated
     design, the generation records, the state.
 
@@ -217,7 +217,7 @@ class _AssistedDriver(JobDriver):
         self.current: dict = {}  #: the open generation: step, designs, OMC so far, ranking
         self.best: tuple[float, np.ndarray | None, np.ndarray | None] = (math.inf, None, None)
         self.fallbacks = self.refits = 0
-        self.model_s = 0.0  #: seconds in the model's predictions (not in the state)
+        self.model_s = 0.0  #: seconds in the model: predictions, fits (not in the state)
         self.stage = DOE if model is None else "search"
         if model is not None:
             self.doe_x, self.doe_y = np.asarray(model.X, dtype=float), self._model_doe(model)
@@ -289,10 +289,6 @@ class _AssistedDriver(JobDriver):
         if err[i] < self.best[0]:
             self.best = (float(err[i]), X[i].copy(), O[i].copy())
 
-    def _figures(self) -> tuple[float | None, float | None]:
-        rec = self.optimizer.history[-1] if getattr(self.optimizer, "history", None) else None
-        return (None, None) if rec is None else (rec.best_error, rec.mutation_rate)
-
     def _fit_work(self, X: np.ndarray, Y: np.ndarray, cross_validate: bool) -> Callable:
         fit, cvs, names = self.fit, list(self.space.names), list(self.names)
         if fit is None:
@@ -301,15 +297,18 @@ class _AssistedDriver(JobDriver):
                               "model=…)")  # fmt: skip
 
         def work() -> TrainedMetaModel:
+            t0 = time.perf_counter()
             try:
                 return fit_model(fit, cvs, names, X, Y, cross_validate)
             except Exception as exc:  # the job fails with the cause
                 raise DriverError(f"optimizer.surrogate: the meta-model fit failed: {exc}") from exc
+            finally:
+                self.model_s += time.perf_counter() - t0
 
         return work
 
     def _close(self, record: dict, **told) -> Told:
-        best_so_far, mutation = self._figures()
+        best_so_far, mutation = self.figures()
         record = {**record, "best_error": None if not math.isfinite(self.best[0])
                   else self.best[0]}  # fmt: skip
         self.records.append(record)
@@ -366,13 +365,6 @@ class _AssistedDriver(JobDriver):
     def done(self) -> bool:
         return self.stage != DOE and self.optimizer.done
 
-    def set_elapsed(self, seconds: float) -> None:
-        self.optimizer.set_elapsed(seconds)
-
-    @property
-    def stop_reason(self) -> str | None:
-        return self.optimizer.stop_reason
-
     def result(self) -> dict:
         if not self.done:
             raise RuntimeError("result: the job is not done")
@@ -416,7 +408,7 @@ class _AssistedDriver(JobDriver):
             "seed": self.seed, "space": self.space.to_dict(), "objective": self.objective,
             "groups": self.groups, "runs": self.runs, "fit": self.fit, "use_omc": self.use_omc,
             "info": self.info, "external": self.external, "stage": self.stage,
-            "optimizer": {"strategy": self.optimizer.strategy, **self.optimizer.state()},
+            "optimizer": self.optimizer_state(),
             "split": None if self.split is None else [list(p) for p in self.split],
             "quality": self.quality, "doe_x": json_rows(self.doe_x),
             "doe_y": json_rows(self.doe_y), "records": self.records,
@@ -542,7 +534,15 @@ class SurrogateRankingDriver(_AssistedDriver):
             if n in cols:
                 Y[:, j] = O_all[:, cols[n]]
         max_rows = self.check["refit_max_rows"]
-        return lambda: base.refit(X, Y, cross_validate=True, max_rows=max_rows)
+
+        def work() -> TrainedMetaModel:
+            t0 = time.perf_counter()
+            try:
+                return base.refit(X, Y, cross_validate=True, max_rows=max_rows)
+            finally:
+                self.model_s += time.perf_counter() - t0
+
+        return work
 
     def _tell_real(self, X: np.ndarray, O: np.ndarray) -> Told:
         err = self._error(O)
