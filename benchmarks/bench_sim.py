@@ -19,7 +19,8 @@ threads, so parallel threads do not flatter the figure):
    loop against the cost of one integration step.
 
 Run: ``make bench-sim`` or ``.venv/bin/python benchmarks/bench_sim.py [--batch 120]``.
-Targets (issue #3): ≥ 1,000 vehicle-seconds per CPU-second and ≥ 100× the peer.
+Targets (issue #25): ≥ 5,000 vehicle-seconds per CPU-second and ≥ 500× the peer
+(issue #3's were 1,000 and 100×).
 """
 
 from __future__ import annotations
@@ -77,7 +78,8 @@ def ours(b: int) -> tuple[dict[str, tuple[float, float]], float, float, dict]:
         c0 = time.process_time()
         res = simulate(tires, DEFAULT_VEHICLE, p.delta_h, p.v0, dt=p.dt, v_ref=p.v_ref,
                        brake_decel=p.brake_decel, stop_speed=p.stop_speed,
-                       end_ay_drop=p.end_ay_drop, record=("vx",), half_steps=True)  # fmt: skip
+                       end_ay_drop=p.end_ay_drop, record=("vx",), half_steps=True,
+                       steps=p.steps)  # fmt: skip
         cpu = time.process_time() - c0
         finite = np.isfinite(res.signals["vx"]).sum(axis=1)
         per[name] = (float(np.maximum(finite - 1, 0).sum() * p.dt), cpu)
@@ -110,7 +112,6 @@ def peer(base_amp: dict) -> dict[str, tuple[float, float]]:
 def step_cost(b: int) -> tuple[float, float]:
     """µs per integration step per vehicle and µs per tire evaluation in a compiled loop."""
     from sim.tire import mf_index
-    from sim.tire.mf_kernel import N_OUT, mf_batch
 
     tires = tire_batch(b)
     n = 2000
@@ -120,22 +121,22 @@ def step_cost(b: int) -> tuple[float, float]:
     c0 = time.process_time()
     simulate(tires, DEFAULT_VEHICLE, dh, 22.2, dt=0.01, half_steps=True, record=("vx",))
     per_step = (time.process_time() - c0) / (b * n) * 1e6
-    pm = tires.matrix(mf_index.NAMES)
-    k = 200_000
-    idx = np.arange(k) % b
-    fz = np.full(k, 4000.0)
-    kappa = np.linspace(-0.05, 0.05, k)
-    alpha = np.linspace(-0.1, 0.1, k)
-    zeros = np.zeros(k)
-    vx = np.full(k, 22.0)
-    pres = np.full(k, tires["INFLPRES"][0])
-    res = np.empty((k, N_OUT))
-    flags = np.empty(k, dtype=np.int64)
-    args = (pm, idx, fz, kappa, alpha, zeros, vx, pres, False, True, res, flags)
-    mf_batch(*args)
+    from sim.vehicle.dt_kernel import _tires  # the vehicle's own (vectorised) tire loop
+
+    k = 4 * b
+    pt = np.ascontiguousarray(np.repeat(tires.matrix(mf_index.NAMES), 4, axis=0).T)
+    rng = np.random.default_rng(0)
+    ins = (rng.uniform(2000, 6000, k), rng.uniform(-0.05, 0.05, k), rng.uniform(-0.1, 0.1, k),
+           rng.uniform(-0.03, 0.0, k), np.full(k, 22.0),
+           np.full(k, tires["INFLPRES"][0]))  # fmt: skip
+    outs = [np.empty(k) for _ in range(5)]
+    is52 = np.zeros(k, dtype=np.bool_)
+    _tires(pt, is52, *ins, *outs)
+    reps = 2000
     c0 = time.process_time()
-    mf_batch(*args)
-    per_eval = (time.process_time() - c0) / k * 1e6
+    for _ in range(reps):
+        _tires(pt, is52, *ins, *outs)
+    per_eval = (time.process_time() - c0) / (reps * k) * 1e6
     return per_step, per_eval
 
 
@@ -164,11 +165,12 @@ def main() -> None:
     )
     per_step, per_eval = step_cost(args.batch)
     print(
-        f"one ETD3RK step: {per_step:.2f} µs per vehicle; one tire evaluation in a compiled loop: "
-        f"{per_eval:.3f} µs → 12 per step = {12 * per_eval / per_step:.0%} of the step"
+        f"one ETD3RK step: {per_step:.2f} µs per vehicle; one tire evaluation in the vehicle's "
+        f"vectorised tire loop: {per_eval:.3f} µs → 12 per step = {12 * per_eval / per_step:.0%} "
+        "of the step"
     )
-    ok = rate >= 1000 and rate / peer_rate >= 100
-    print("targets (>= 1000 vehicle-s/CPU-s, >= 100x peer):", "met" if ok else "NOT met")
+    ok = rate >= 5000 and rate / peer_rate >= 500
+    print("targets (>= 5000 vehicle-s/CPU-s, >= 500x peer):", "met" if ok else "NOT met")
 
 
 if __name__ == "__main__":

@@ -59,12 +59,22 @@ def rel_change(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.abs(a - b) / np.abs(b)
 
 
+def _schedule_note(cls) -> str:
+    """ " (… outside the transient)" for a maneuver with a step schedule (ADR 0022)."""
+    field = cls.model_fields.get("coarse_dt_s")
+    if field is None or field.default is None:
+        return ""
+    settle = cls.model_fields["settle_s"].default
+    return (f" ({field.default * 1e3:g} ms outside the transient, which ends {settle:g} s after"
+            " the last steering change)")  # fmt: skip
+
+
 def render(names, v) -> tuple[str, float]:
     """The markdown text and the largest change on halving the default step."""
     ch = {(i, j): rel_change(v[:, i], v[:, j]) for i, j in ((0, 1), (1, 2), (2, 3))}
     worst = float(np.nanmax(ch[(1, 2)]))
     steps = ", ".join(f"`{n}` {cls.model_fields['dt_s'].default * 1e3:g} ms"
-                      for n, cls in MANEUVERS.items())  # fmt: skip
+                      + _schedule_note(cls) for n, cls in MANEUVERS.items())  # fmt: skip
     lines = [
         "# Time-step convergence of the vehicle simulation",
         "",
@@ -77,7 +87,7 @@ def render(names, v) -> tuple[str, float]:
         f"(acceptance: < {LIMIT:.1%}).",
         "",
         "Relative change |x(s) − x(s/2)| / |x(s/2)|, the largest over the three tires; s = step /"
-        " default step. A dash: the criterion is missing for every tire (e.g. no resonance "
+        " default step (a step schedule scales with it). A dash: the criterion is missing for every tire (e.g. no resonance "
         "peak inside the band, no critical speed for an understeering car).",
         "",
         "| OMC | maneuver | value (MF 6.1, display unit) | 2 → 1 | **1 → ½** | ½ → ¼ |",

@@ -30,19 +30,23 @@ DEG = math.pi / 180.0
 MAX_DURATION_S = 900.0
 #: Most integration steps of one maneuver run (duration / dt): what memory and time scale with.
 MAX_STEPS = 100_000
+#: Default time after the last steering change that a step schedule still integrates at the
+#: fine step ``dt_s`` [s] (ADR 0022; docs/vehicle-convergence.md).
+SETTLE_S = 1.5
 #: Largest steering-wheel amplitude a setting may give [deg] (three turns).
 MAX_DELTA_H_DEG = 1080.0
 
 
 @dataclass(frozen=True)
 class Program:
-    """Inputs of one maneuver on the half-step grid ``t = j dt/2``, ``j = 0 .. 2n`` (SI).
+    """Inputs of one maneuver at the steps' starts, middles and ends (SI): ``t = j dt/2``,
+    ``j = 0 .. 2n``, or those of a step schedule ``steps`` (:meth:`input_times`).
 
     The integrator (:mod:`sim.vehicle.dt_kernel`) evaluates the inputs at the step
     and at its middle, so they are sampled there rather than interpolated.
     """
 
-    dt: float  #: integration step [s]
+    dt: float  #: output step [s]; the integration step where ``steps`` is None
     delta_h: np.ndarray  #: (1 or B, 2n+1) [rad]
     v0: float  #: initial speed [m/s]
     v_ref: np.ndarray  #: (2n+1,) speed target [m/s], NaN = speed control off
@@ -51,6 +55,23 @@ class Program:
     end_ay_above: float = 0.0
     end_ay_drop: float = 0.0
     meta: dict[str, object] = field(default_factory=dict)
+    #: (n,) step sizes [s], whole multiples of ``dt`` (:meth:`ManeuverSettings.schedule`);
+    #: the inputs are then sampled at the steps' starts, middles and ends. None: uniform ``dt``.
+    steps: np.ndarray | None = None
+
+    def input_times(self) -> np.ndarray:
+        """Times [s] of the input samples (2n+1): the steps' starts, middles and ends."""
+        if self.steps is None:
+            return np.arange(self.v_ref.size) * (0.5 * self.dt)
+        return _stage_times(np.concatenate([[0.0], np.cumsum(self.steps)]))
+
+
+def _stage_times(ends: np.ndarray) -> np.ndarray:
+    """Step starts, middles and ends [s] from the ``n + 1`` step ends (starting at 0)."""
+    t = np.empty(2 * ends.size - 1)
+    t[0::2] = ends
+    t[1::2] = 0.5 * (ends[:-1] + ends[1:])
+    return t
 
 
 class ManeuverSettings(BaseModel):
@@ -94,6 +115,30 @@ class ManeuverSettings(BaseModel):
     def _duration_fields(self) -> str:
         return "shorten it"
 
+    def coarse_multiple(self) -> int:
+        """The longest step the schedule takes, in whole steps ``dt_s`` (1: uniform steps)."""
+        coarse = getattr(self, "coarse_dt_s", None)
+        return 1 if coarse is None else max(1, math.floor(coarse / self.dt_s + 1e-9))
+
+    def fine_windows(self) -> list[tuple[float, float]]:
+        """Time intervals [s] integrated at ``dt_s``: where the inputs change and the
+        response settles. Default: the whole run (uniform steps)."""
+        return [(0.0, math.inf)]
+
+    def step_limit(self, t: np.ndarray) -> np.ndarray:
+        """Longest step allowed at times ``t`` [s], in whole steps ``dt_s``: 1 inside a
+        :meth:`fine_windows` interval, :meth:`coarse_multiple` outside."""
+        limit = np.full(t.shape, self.coarse_multiple(), dtype=np.int64)
+        for lo, hi in self.fine_windows():
+            limit[(t >= lo) & (t <= hi)] = 1
+        return limit
+
+    def schedule(self, dt_scale: float = 1.0) -> np.ndarray:
+        """Steps of one run in whole output steps ``dt = dt_s · dt_scale`` (ints summing to
+        ``duration / dt``): each step is the longest whose start and end are both allowed by
+        :meth:`step_limit` (all ones for a maneuver without a schedule). See ADR 0022."""
+        return _schedule(self, self.dt_s * dt_scale)
+
     def si_settings(self) -> dict[str, float]:
         """Settings the OMC extraction reads, SI units."""
         return {}
@@ -115,12 +160,35 @@ class ManeuverSettings(BaseModel):
         """Half-step grid ``j dt/2`` covering ``duration`` with a whole number of steps."""
         return np.arange(2 * round(duration / dt) + 1) * (0.5 * dt)
 
+    def _scheduled_grid(self, dt: float) -> tuple[np.ndarray, np.ndarray | None]:
+        """The schedule's step starts, middles and ends [s] and its step sizes [s] (``None``
+        if every step is ``dt``: then the grid is :meth:`_grid`'s)."""
+        units = self.schedule(dt / self.dt_s)
+        if np.all(units == 1):
+            return self._grid(self.duration_s(), dt), None
+        return _stage_times(np.concatenate([[0], np.cumsum(units)]) * dt), units * dt
+
     def _amplitude(self, fixed_deg: float | None, amplitude: np.ndarray | None) -> np.ndarray:
         if fixed_deg is not None:
             return np.array([fixed_deg * DEG])
         if amplitude is None:
             raise ValueError(f"{self.name}: needs a calibrated amplitude or delta_h_deg")
         return np.asarray(amplitude, dtype=float)
+
+
+class ScheduledManeuver(ManeuverSettings):
+    """A maneuver with a step schedule: ``dt_s`` while the steering changes and for
+    ``settle_s`` after, ``coarse_dt_s`` elsewhere (:meth:`ManeuverSettings.schedule`)."""
+
+    coarse_dt_s: float | None = Field(
+        0.03, ge=5e-4, le=0.05,
+        description="Integration step outside the transient window [s] (a whole multiple of "
+        "dt_s is taken; null: dt_s throughout; docs/vehicle-convergence.md)",
+    )  # fmt: skip
+    settle_s: float = Field(
+        SETTLE_S, ge=0, le=30,
+        description="Time after the last steering change still integrated at dt_s [s]",
+    )  # fmt: skip
 
 
 class RampSteer(ManeuverSettings):
@@ -168,7 +236,7 @@ class RampSteer(ManeuverSettings):
                        meta={"t_event": self.t_start_s, "speed": v})  # fmt: skip
 
 
-class StepSteer(ManeuverSettings):
+class StepSteer(ScheduledManeuver):
     """ISO 7401 step steer: SWA step for a steady a_y of ≈ 4 m/s²."""
 
     name: ClassVar[str] = "step_steer"
@@ -203,6 +271,9 @@ class StepSteer(ManeuverSettings):
     def duration_s(self) -> float:
         return self.t_start_s + self.rise_time_s + self.hold_s
 
+    def fine_windows(self) -> list[tuple[float, float]]:
+        return [(self.t_start_s, self.t_start_s + self.rise_time_s + self.settle_s)]
+
     @model_validator(mode="after")
     def _window(self) -> StepSteer:
         if self.steady_window_s > self.hold_s:
@@ -212,15 +283,15 @@ class StepSteer(ManeuverSettings):
 
     def _program(self, dt: float, amplitude: np.ndarray | None) -> Program:
         a = self._amplitude(self.delta_h_deg, amplitude)
-        t = self._grid(self.duration_s(), dt)
+        t, steps = self._scheduled_grid(dt)
         shape = np.clip((t - self.t_start_s) / self.rise_time_s, 0.0, 1.0)
         v = self.speed_kmh * KMH
         return Program(dt, a[:, None] * shape[None, :], v, np.full(t.size, v), np.zeros(t.size),
                        meta={"t_event": self.t_start_s + 0.5 * self.rise_time_s, "speed": v,
-                             "delta_h_amplitude": a})  # fmt: skip
+                             "delta_h_amplitude": a}, steps=steps)  # fmt: skip
 
 
-class SingleSine(ManeuverSettings):
+class SingleSine(ScheduledManeuver):
     """ISO 7401 sinusoidal input, one period, at high lateral acceleration."""
 
     name: ClassVar[str] = "single_sine"
@@ -246,16 +317,19 @@ class SingleSine(ManeuverSettings):
     def duration_s(self) -> float:
         return self.t_start_s + 1.0 / self.frequency_hz + self.after_s
 
+    def fine_windows(self) -> list[tuple[float, float]]:
+        return [(self.t_start_s, self.t_start_s + 1.0 / self.frequency_hz + self.settle_s)]
+
     def _program(self, dt: float, amplitude: np.ndarray | None) -> Program:
         a = self._amplitude(self.delta_h_deg, amplitude)
         period = 1.0 / self.frequency_hz
-        t = self._grid(self.duration_s(), dt)
+        t, steps = self._scheduled_grid(dt)
         tau = t - self.t_start_s
         shape = np.where((tau >= 0) & (tau <= period), np.sin(2 * np.pi * tau / period), 0.0)
         v = self.speed_kmh * KMH
         return Program(dt, a[:, None] * shape[None, :], v, np.full(t.size, v), np.zeros(t.size),
                        meta={"t_event": self.t_start_s, "speed": v, "frequency": self.frequency_hz,
-                             "delta_h_amplitude": a})  # fmt: skip
+                             "delta_h_amplitude": a}, steps=steps)  # fmt: skip
 
 
 class FrequencyResponse(ManeuverSettings):
@@ -294,7 +368,7 @@ class FrequencyResponse(ManeuverSettings):
 
     def _program(self, dt: float, amplitude: np.ndarray | None) -> Program:
         a = self._amplitude(self.delta_h_deg, amplitude)
-        t = self._grid(self.duration_s(), dt)
+        t, steps = self._scheduled_grid(dt)
         tau = np.clip(t - self.t_start_s, 0.0, self.sweep_s)
         k = math.log(self.f_end_hz / self.f_start_hz)
         phase = 2 * np.pi * self.f_start_hz * self.sweep_s / k * np.expm1(k * tau / self.sweep_s)
@@ -303,7 +377,7 @@ class FrequencyResponse(ManeuverSettings):
         return Program(dt, a[:, None] * shape[None, :], v, np.full(t.size, v), np.zeros(t.size),
                        meta={"t_event": self.t_start_s, "speed": v, "f_start": self.f_start_hz,
                              "f_end": self.f_end_hz, "sweep_duration": self.sweep_s,
-                             "delta_h_amplitude": a})  # fmt: skip
+                             "delta_h_amplitude": a}, steps=steps)  # fmt: skip
 
 
 class StraightBraking(ManeuverSettings):
@@ -439,6 +513,36 @@ class Weave(ManeuverSettings):
                        meta={"t_event": self.t_start_s + self.settle_cycles * period,
                              "t_event0": self.t_start_s, "speed": v,
                              "frequency": self.frequency_hz, "delta_h_amplitude": a})  # fmt: skip
+
+
+_SCHEDULES: dict[tuple[str, str, float], np.ndarray] = {}
+
+
+def _schedule(m: ManeuverSettings, dt: float) -> np.ndarray:
+    """:meth:`ManeuverSettings.schedule` (cached per settings and step: a short walk over
+    the run, once per maneuver and not per individual)."""
+    key = (m.name, m.model_dump_json(), dt)
+    hit = _SCHEDULES.get(key)
+    if hit is not None:
+        return hit
+    total = round(m.duration_s() / dt)
+    if m.coarse_multiple() == 1:
+        units = np.ones(total, dtype=np.int64)
+    else:
+        limit = m.step_limit(np.arange(total + 1) * dt)
+        out = []
+        k = 0
+        while k < total:
+            step = int(min(limit[k], total - k))
+            while step > 1 and limit[k : k + step + 1].min() < step:
+                step -= 1
+            out.append(step)
+            k += step
+        units = np.array(out, dtype=np.int64)
+    units.flags.writeable = False
+    if len(_SCHEDULES) < 256:
+        _SCHEDULES[key] = units
+    return units
 
 
 _ORDER = (RampSteer, SingleSine, StepSteer, FrequencyResponse, StraightBraking, BrakingInTurn,

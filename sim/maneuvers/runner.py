@@ -79,7 +79,7 @@ def _simulate(tires: TireSet, vehicle: VehicleParameters, m: ManeuverSettings, d
     res = simulate(tires, vehicle, p.delta_h, p.v0, dt=p.dt, v_ref=p.v_ref, half_steps=True,
                    brake_decel=p.brake_decel, stop_speed=p.stop_speed,
                    end_ay_above=p.end_ay_above, end_ay_drop=p.end_ay_drop,
-                   record=record)  # fmt: skip
+                   record=record, steps=p.steps)  # fmt: skip
     status = res.status.copy()
     reasons = list(res.reasons)
     meta = dict(p.meta)

@@ -318,6 +318,9 @@ class _TrailProblem:
         P = Q = np.zeros_like(Dt)
         ok = np.ones(Dt.shape, dtype=bool)
         win = np.clip(0.3 / np.maximum(Bt, 1e-12), 1e-4, 0.05)
+        # each value keeps its (SHt, Dt) from the iteration it settled in, so a row's result
+        # does not depend on which other rows share the batch
+        done = np.zeros(np.shape(SHt), dtype=bool)
         for it in range(_FIXED_POINT_MAXITER):
             P, Q, ok = self._curvature(Bt, Ct, SHt, Dt)
             m.Pt, m.Qt, m.Dt = P, Q, Dt
@@ -327,16 +330,18 @@ class _TrailProblem:
                 return _trail_slope(m, self.a_tmax)
 
             prev = SHt
-            SHt, ok_s = bracketed_root(slope_of, SHt - win, SHt + win, xtol=_SHT_XTOL)
+            sh_new, ok_s = bracketed_root(slope_of, SHt - win, SHt + win, xtol=_SHT_XTOL)
             ok &= ok_s
-            SHt = np.where(ok_s, SHt, -self.a_tmax)
+            sh_new = np.where(ok_s, sh_new, -self.a_tmax)
+            settled_now = (it > 0) & (~ok_s | (np.abs(sh_new - prev) <= _SHT_SETTLED))
+            SHt = np.where(done, prev, sh_new)
             m.SHt = SHt
-            settled = it > 0 and bool(np.all(~ok_s | (np.abs(SHt - prev) <= _SHT_SETTLED)))
             win = np.minimum(win, 1e-3)
             E0 = np.minimum(P + Q * (2 / np.pi) * np.arctan(Bt * Ct * SHt), 1.0)
             T0 = np.cos(Ct * np.arctan(phi(Bt * SHt, E0)))
-            Dt = self.t0 / (T0 * self.ca0 * m.LFZO)
-            if settled:
+            Dt = np.where(done, Dt, self.t0 / (T0 * self.ca0 * m.LFZO))
+            done = done | settled_now
+            if np.all(done):
                 break
         P, Q, ok2 = self._curvature(Bt, Ct, SHt, Dt)
         ok &= ok2 & np.isfinite(Dt) & np.isfinite(P) & np.isfinite(Q)

@@ -1,10 +1,11 @@
 """Compiled point kernel of the Magic Formula 5.2 / 6.1 / 6.2 model.
 
-:func:`mf_point` evaluates one operating point of one tire; :func:`mf_batch`
+:func:`mf_eval` evaluates one operating point of one tire; :func:`mf_batch`
 loops over a flat array of points (any mix of tires) in compiled code. The
-vehicle model's compiled time loop calls :func:`mf_point` directly, so the
-equations exist once. :func:`sim.tire.magic_formula.evaluate` is the array
-front end.
+vehicle model's compiled time loop inlines :func:`mf_eval` into its loop over
+the wheels of a batch of vehicles, so the equations exist once. Elementary
+functions come from :mod:`sim.vmath`, so both loops vectorise (ADR 0022).
+:func:`sim.tire.magic_formula.evaluate` is the array front end.
 
 Equations (MFeval 4.0 choices, useMode 111): Pacejka 2012 eqs. 4.E1-4.E78 with
 Besselink et al. 2010 A54-A60 and the draft eq. 49 for Mx; MF 5.2 variants for
@@ -16,8 +17,10 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit, prange
 
+from sim import vmath as vm
 from sim.tire import mf_index as ix
 
 #: Singularity guard epsilon of every eps term (book eq. 4.E6a; MFeval value).
@@ -44,7 +47,25 @@ OUTPUT_COLUMNS = (
 N_OUT = len(OUTPUT_COLUMNS)
 
 
-@njit(cache=True, inline="always")
+def _column_function():
+    """``column(p, c)``: the coefficients of tire ``c`` (column ``c`` of ``p``) as a tuple.
+
+    The equations read their coefficients from this tuple, a plain value, rather than from
+    the array: numba reference-counts an array that stays live across the branches of an
+    inlined function, and those counting calls stop the loop from vectorising. Generated,
+    because the tuple is written out element by element (one per name in
+    :data:`sim.tire.mf_index.NAMES`).
+    """
+    items = ", ".join(f"p[{i}, c]" for i in range(len(ix.NAMES)))
+    namespace: dict = {}
+    exec(f"def column(p, c):\n    return ({items},)\n", namespace)
+    return njit(inline="always")(namespace["column"])
+
+
+column = _column_function()
+
+
+@njit(cache=True, forceinline=True, fastmath=vm.FASTMATH, error_model="numpy")
 def _sign(x: float) -> float:
     """MATLAB sign: -1, 0, +1."""
     if x > 0.0:
@@ -54,13 +75,13 @@ def _sign(x: float) -> float:
     return 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True, fastmath=vm.FASTMATH, error_model="numpy")
 def _sign1(x: float) -> float:
     """sign with sign(0) = +1 (MFeval's singularity convention)."""
     return -1.0 if x < 0.0 else 1.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True, fastmath=vm.FASTMATH, error_model="numpy")
 def _saturate(x: float, lo: float, hi: float, flag_lo: int, flag_hi: int) -> tuple[float, int]:
     """Clamp ``x`` to ``[lo, hi]`` (lower bound first, as MFeval); return the flag that acted."""
     if x < lo:
@@ -70,53 +91,79 @@ def _saturate(x: float, lo: float, hi: float, flag_lo: int, flag_hi: int) -> tup
     return x, 0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True, fastmath=vm.FASTMATH, error_model="numpy")
 def _curve(B: float, C: float, D: float, E: float, x: float) -> float:
     """Magic Formula D sin(C atan(Bx - E(Bx - atan Bx))) [book eq. 4.49]."""
     bx = B * x
-    return D * math.sin(C * math.atan(bx - E * (bx - math.atan(bx))))
+    return D * vm.sin(C * vm.atan(bx - E * (bx - vm.atan(bx))))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True, fastmath=vm.FASTMATH, error_model="numpy")
 def _weight(B: float, C: float, E: float, x: float) -> float:
     """Combined-slip weighting cos(C atan(Bx - E(Bx - atan Bx))) [book 4.E52, 4.E60]."""
     bx = B * x
-    return math.cos(C * math.atan(bx - E * (bx - math.atan(bx))))
+    return vm.cos(C * vm.atan(bx - E * (bx - vm.atan(bx))))
 
 
-@njit(cache=True)
-def _fy0(p, Fz, alpha, gamma, dfz, dpi, fz0p, r_smooth, is52):
+@njit(cache=True, forceinline=True, fastmath=vm.FASTMATH, error_model="numpy")
+def _cos_from_tan(x: float, tan_x: float) -> float:
+    """cos x from tan x: 1/sqrt(1 + tan² x) for |x| < π/2 (where cos x > 0), else ``math.cos``."""
+    if abs(x) < 0.5 * math.pi:
+        return 1.0 / vm.sqrt(1.0 + tan_x * tan_x)
+    return vm.cos(x)
+
+
+@njit(cache=True, inline="always", fastmath=vm.FASTMATH, error_model="numpy")
+def _mx(q, Fz, g, dpi, Fy, R0, Fz0):
+    """Overturning moment [Besselink 2010 draft eq. 49], low-load reduction (MFeval)."""
+    Fz_mx = Fz
+    if Fz < q[ix.FZMIN]:
+        Fz_mx = Fz * (Fz / q[ix.FZMIN]) ** 2
+    return R0 * Fz_mx * q[ix.LMX] * (
+        q[ix.QSX1] * q[ix.LVMX]
+        - q[ix.QSX2] * g * (1.0 + q[ix.PPMX1] * dpi)
+        - q[ix.QSX12] * g * abs(g)
+        + q[ix.QSX3] * Fy / Fz0
+        + q[ix.QSX4]
+        * vm.cos(q[ix.QSX5] * vm.atan((q[ix.QSX6] * Fz_mx / Fz0) ** 2))
+        * vm.sin(q[ix.QSX7] * g + q[ix.QSX8] * vm.atan(q[ix.QSX9] * Fy / Fz0))
+        + q[ix.QSX10] * vm.atan(q[ix.QSX11] * Fz_mx / Fz0) * g
+    ) + R0 * Fy * q[ix.LMX] * (q[ix.QSX13] + q[ix.QSX14] * abs(g))
+
+
+@njit(cache=True, inline="always", fastmath=vm.FASTMATH, error_model="numpy")
+def _fy0(q, Fz, alpha, gamma, dfz, dpi, fz0p, r_smooth, is52):
     """Pure lateral force [book 4.E19-4.E30; MF 5.2 SHy with PHY3].
 
     Returns (Fy0, muy, Kya, SHy, SVy, By, Cy, Ey_clamped).
     """
     Kya = (
-        p[ix.PKY1] * fz0p * (1.0 + p[ix.PPY1] * dpi) * (1.0 - p[ix.PKY3] * abs(gamma))
-        * math.sin(p[ix.PKY4] * math.atan((Fz / fz0p) / (
-            (p[ix.PKY2] + p[ix.PKY5] * gamma * gamma) * (1.0 + p[ix.PPY2] * dpi))))
-        * p[ix.LKY]
+        q[ix.PKY1] * fz0p * (1.0 + q[ix.PPY1] * dpi) * (1.0 - q[ix.PKY3] * abs(gamma))
+        * vm.sin(q[ix.PKY4] * vm.atan((Fz / fz0p) / (
+            (q[ix.PKY2] + q[ix.PKY5] * gamma * gamma) * (1.0 + q[ix.PPY2] * dpi))))
+        * q[ix.LKY]
     )  # fmt: skip
-    SVyg = Fz * (p[ix.PVY3] + p[ix.PVY4] * dfz) * gamma * p[ix.LKYC] * p[ix.LMUY]
+    SVyg = Fz * (q[ix.PVY3] + q[ix.PVY4] * dfz) * gamma * q[ix.LKYC] * q[ix.LMUY]
     if is52:
-        SHy = (p[ix.PHY1] + p[ix.PHY2] * dfz) * p[ix.LHY] + p[ix.PHY3] * gamma * p[ix.LKYC]
+        SHy = (q[ix.PHY1] + q[ix.PHY2] * dfz) * q[ix.LHY] + q[ix.PHY3] * gamma * q[ix.LKYC]
     else:
-        Kyg0 = Fz * (p[ix.PKY6] + p[ix.PKY7] * dfz) * (1.0 + p[ix.PPY5] * dpi) * p[ix.LKYC]
-        SHy = (p[ix.PHY1] + p[ix.PHY2] * dfz) * p[ix.LHY] + (Kyg0 * gamma - SVyg) / (
+        Kyg0 = Fz * (q[ix.PKY6] + q[ix.PKY7] * dfz) * (1.0 + q[ix.PPY5] * dpi) * q[ix.LKYC]
+        SHy = (q[ix.PHY1] + q[ix.PHY2] * dfz) * q[ix.LHY] + (Kyg0 * gamma - SVyg) / (
             Kya + EPS * _sign1(Kya)
         )
-    SVy = (Fz * (p[ix.PVY1] + p[ix.PVY2] * dfz) * p[ix.LVY] * p[ix.LMUY] + SVyg) * r_smooth
+    SVy = (Fz * (q[ix.PVY1] + q[ix.PVY2] * dfz) * q[ix.LVY] * q[ix.LMUY] + SVyg) * r_smooth
     SHy = SHy * r_smooth
     ay = alpha + SHy
-    Cy = p[ix.PCY1] * p[ix.LCY]
+    Cy = q[ix.PCY1] * q[ix.LCY]
     muy = (
-        (p[ix.PDY1] + p[ix.PDY2] * dfz) * (1.0 + p[ix.PPY3] * dpi + p[ix.PPY4] * dpi * dpi)
-        * (1.0 - p[ix.PDY3] * gamma * gamma) * p[ix.LMUY]
+        (q[ix.PDY1] + q[ix.PDY2] * dfz) * (1.0 + q[ix.PPY3] * dpi + q[ix.PPY4] * dpi * dpi)
+        * (1.0 - q[ix.PDY3] * gamma * gamma) * q[ix.LMUY]
     )  # fmt: skip
     Dy = muy * Fz
     Ey = (
-        (p[ix.PEY1] + p[ix.PEY2] * dfz)
-        * (1.0 + p[ix.PEY5] * gamma * gamma - (p[ix.PEY3] + p[ix.PEY4] * gamma) * _sign1(ay))
-        * p[ix.LEY]
+        (q[ix.PEY1] + q[ix.PEY2] * dfz)
+        * (1.0 + q[ix.PEY5] * gamma * gamma - (q[ix.PEY3] + q[ix.PEY4] * gamma) * _sign1(ay))
+        * q[ix.LEY]
     )
     clamped = Ey > 1.0
     if clamped:
@@ -128,22 +175,28 @@ def _fy0(p, Fz, alpha, gamma, dfz, dpi, fz0p, r_smooth, is52):
     return Fy0, muy, Kya, SHy, SVy, By, Cy, clamped
 
 
-@njit(cache=True)
-def _svyk(p, Fz, kappa, alpha, gamma, muy, dfz, r_smooth):
+@njit(cache=True, inline="always", fastmath=vm.FASTMATH, error_model="numpy")
+def _svyk(q, Fz, kappa, alpha, gamma, muy, dfz, r_smooth):
     """kappa-induced side force S_Vyk [book 4.E66-4.E67], low-speed reduced."""
-    DVyk = muy * Fz * (p[ix.RVY1] + p[ix.RVY2] * dfz + p[ix.RVY3] * gamma)
-    DVyk = DVyk / math.sqrt(1.0 + (p[ix.RVY4] * alpha) ** 2)  # cos(atan(RVY4 alpha))
-    return DVyk * math.sin(p[ix.RVY5] * math.atan(p[ix.RVY6] * kappa)) * p[ix.LVYKA] * r_smooth
+    DVyk = muy * Fz * (q[ix.RVY1] + q[ix.RVY2] * dfz + q[ix.RVY3] * gamma)
+    DVyk = DVyk / vm.sqrt(1.0 + (q[ix.RVY4] * alpha) ** 2)  # cos(atan(RVY4 alpha))
+    return DVyk * vm.sin(q[ix.RVY5] * vm.atan(q[ix.RVY6] * kappa)) * q[ix.LVYKA] * r_smooth
 
 
-@njit(cache=True)
-def mf_point(p, Fz_in, kappa_in, alpha_in, gamma_in, Vx, P_in, is52, limits, out):
-    """Evaluate one point of one tire; write :data:`OUTPUT_COLUMNS` into ``out``.
+@njit(cache=True, inline="always", fastmath=vm.FASTMATH, error_model="numpy")
+def mf_eval(p, c, Fz_in, kappa_in, alpha_in, gamma_in, Vx, P_in, is52, limits, mx):
+    """Evaluate one point of one tire: :data:`OUTPUT_COLUMNS` and the limit flags.
+
+    Inlined into the loops that call it (over points in :func:`mf_batch`, over the wheels of
+    a batch of vehicles in :mod:`sim.vehicle.dt_kernel`) and written without library calls
+    (:mod:`sim.vmath`), so those loops compile to SIMD code.
 
     Parameters
     ----------
-    p : float64[:]
-        Coefficients in :data:`sim.tire.mf_index.NAMES` order.
+    p : float64[:, :]
+        Coefficients, one column per tire, rows in :data:`sim.tire.mf_index.NAMES` order.
+    c : int
+        The column (tire) of this point.
     Fz_in, kappa_in, alpha_in, gamma_in, Vx, P_in : float
         Load [N], slip ratio [-], slip angle [rad], inclination [rad], speed
         [m/s], pressure [Pa].
@@ -151,14 +204,17 @@ def mf_point(p, Fz_in, kappa_in, alpha_in, gamma_in, Vx, P_in, is52, limits, out
         MF 5.2 equation branch (FITTYP 5/6/21).
     limits : bool
         Apply the .tir input ranges and the low-speed model.
-    out : float64[:]
-        Output row of length :data:`N_OUT`.
+    mx : bool
+        Compute the overturning moment; ``False`` gives NaN for ``Mx`` and saves its six
+        transcendental functions (the vehicle model does not use it).
 
     Returns
     -------
-    int
-        Bit flags of the limits that acted (``F_*`` constants).
+    tuple
+        The :data:`N_OUT` outputs in :data:`OUTPUT_COLUMNS` order, then the bit flags of
+        the limits that acted (``F_*`` constants, int).
     """
+    q = column(p, c)
     flags = 0
     Fz = Fz_in
     if Fz < 0.0:
@@ -168,65 +224,68 @@ def mf_point(p, Fz_in, kappa_in, alpha_in, gamma_in, Vx, P_in, is52, limits, out
     kappa, alpha, gamma, pr = kappa_in, alpha_in, gamma_in, P_in
     r_smooth = 1.0
     Fz_floor = Fz
+    tan_alpha = vm.tan(alpha)
     if limits:
-        VXLOW = p[ix.VXLOW]
+        VXLOW = q[ix.VXLOW]
         absV = abs(Vx)
         if absV <= VXLOW:
             flags |= F_VXLOW
-            r_smooth = 1.0 - 0.5 * (1.0 + math.cos(math.pi * Vx / VXLOW))
+            r_smooth = 1.0 - 0.5 * (1.0 + vm.cos(math.pi * Vx / VXLOW))
             kappa = kappa * (absV / VXLOW)
-        speed_sum = absV + abs(math.tan(alpha) * Vx)
+        speed_sum = absV + abs(tan_alpha * Vx)
         if speed_sum < VXLOW:
             alpha = alpha * speed_sum / VXLOW
-        alpha, f = _saturate(alpha, p[ix.ALPMIN], p[ix.ALPMAX], F_ALPMIN, F_ALPMAX)
+        alpha, f = _saturate(alpha, q[ix.ALPMIN], q[ix.ALPMAX], F_ALPMIN, F_ALPMAX)
         flags |= f
-        gamma, f = _saturate(gamma, p[ix.CAMMIN], p[ix.CAMMAX], F_CAMMIN, F_CAMMAX)
+        if alpha != alpha_in:
+            tan_alpha = vm.tan(alpha)
+        gamma, f = _saturate(gamma, q[ix.CAMMIN], q[ix.CAMMAX], F_CAMMIN, F_CAMMAX)
         flags |= f
-        if Fz > p[ix.FZMAX]:
-            Fz = p[ix.FZMAX]
+        if Fz > q[ix.FZMAX]:
+            Fz = q[ix.FZMAX]
             flags |= F_FZMAX
         Fz_floor = Fz
-        if Fz < p[ix.FZMIN]:
-            Fz_floor = p[ix.FZMIN]
+        if Fz < q[ix.FZMIN]:
+            Fz_floor = q[ix.FZMIN]
             if Fz > 0.0:
                 flags |= F_FZMIN
-        pr, f = _saturate(pr, p[ix.PRESMIN], p[ix.PRESMAX], F_PRESMIN, F_PRESMAX)
+        pr, f = _saturate(pr, q[ix.PRESMIN], q[ix.PRESMAX], F_PRESMIN, F_PRESMAX)
         flags |= f
-        kappa, f = _saturate(kappa, p[ix.KPUMIN], p[ix.KPUMAX], F_KPUMIN, F_KPUMAX)
+        kappa, f = _saturate(kappa, q[ix.KPUMIN], q[ix.KPUMAX], F_KPUMIN, F_KPUMAX)
         flags |= f
     Fz_m = 0.0 if Fz <= 0.0 else Fz_floor  # load of the aligning-torque terms
 
     # basic quantities [book 4.E1, 4.E2, 4.E6]
-    Fz0 = p[ix.FNOMIN]
-    R0 = p[ix.UNLOADED_RADIUS]
-    fz0p = p[ix.LFZO] * Fz0
+    Fz0 = q[ix.FNOMIN]
+    R0 = q[ix.UNLOADED_RADIUS]
+    fz0p = q[ix.LFZO] * Fz0
     dfz = (Fz - fz0p) / fz0p
-    dpi = (pr - p[ix.NOMPRES]) / p[ix.NOMPRES]
-    Vsy = math.tan(alpha) * abs(Vx)
-    cos_alpha_prime = Vx / (math.sqrt(Vx * Vx + Vsy * Vsy) + EPS)
+    dpi = (pr - q[ix.NOMPRES]) / q[ix.NOMPRES]
+    Vsy = tan_alpha * abs(Vx)
+    cos_alpha_prime = Vx / (vm.sqrt(Vx * Vx + Vsy * Vsy) + EPS)
     g = gamma
 
     # pure longitudinal force [book 4.E9-4.E18]
-    Cx = p[ix.PCX1] * p[ix.LCX]
+    Cx = q[ix.PCX1] * q[ix.LCX]
     mux = (
-        (p[ix.PDX1] + p[ix.PDX2] * dfz) * (1.0 + p[ix.PPX3] * dpi + p[ix.PPX4] * dpi * dpi)
-        * (1.0 - p[ix.PDX3] * g * g) * p[ix.LMUX]
+        (q[ix.PDX1] + q[ix.PDX2] * dfz) * (1.0 + q[ix.PPX3] * dpi + q[ix.PPX4] * dpi * dpi)
+        * (1.0 - q[ix.PDX3] * g * g) * q[ix.LMUX]
     )  # fmt: skip
     if Fz == 0.0:
         mux = 0.0
     Dx = mux * Fz
     Kxk = (
-        Fz * (p[ix.PKX1] + p[ix.PKX2] * dfz) * math.exp(p[ix.PKX3] * dfz)
-        * (1.0 + p[ix.PPX1] * dpi + p[ix.PPX2] * dpi * dpi) * p[ix.LKX]
+        Fz * (q[ix.PKX1] + q[ix.PKX2] * dfz) * vm.exp(q[ix.PKX3] * dfz)
+        * (1.0 + q[ix.PPX1] * dpi + q[ix.PPX2] * dpi * dpi) * q[ix.LKX]
     )  # fmt: skip
     Bx = Kxk / (Cx * Dx + EPS * _sign1(Dx))
-    SHx = (p[ix.PHX1] + p[ix.PHX2] * dfz) * p[ix.LHX] * r_smooth
-    SVx = Fz * (p[ix.PVX1] + p[ix.PVX2] * dfz) * p[ix.LVX] * p[ix.LMUX] * r_smooth
+    SHx = (q[ix.PHX1] + q[ix.PHX2] * dfz) * q[ix.LHX] * r_smooth
+    SVx = Fz * (q[ix.PVX1] + q[ix.PVX2] * dfz) * q[ix.LVX] * q[ix.LMUX] * r_smooth
     kx = kappa + SHx
     Ex = (
-        (p[ix.PEX1] + p[ix.PEX2] * dfz + p[ix.PEX3] * dfz * dfz)
-        * (1.0 - p[ix.PEX4] * _sign(kx))
-        * p[ix.LEX]
+        (q[ix.PEX1] + q[ix.PEX2] * dfz + q[ix.PEX3] * dfz * dfz)
+        * (1.0 - q[ix.PEX4] * _sign(kx))
+        * q[ix.LEX]
     )
     if Ex > 1.0:
         Ex = 1.0
@@ -237,163 +296,136 @@ def mf_point(p, Fz_in, kappa_in, alpha_in, gamma_in, Vx, P_in, is52, limits, out
 
     # pure lateral force, with camber and at gamma = 0 (for Mz)
     Fy0, muy, Kya, SHy, SVy, By, Cy, ey_clamped = _fy0(
-        p, Fz, alpha, g, dfz, dpi, fz0p, r_smooth, is52
+        q, Fz, alpha, g, dfz, dpi, fz0p, r_smooth, is52
     )
     if ey_clamped:
         flags |= F_EY
-    if g == 0.0:  # every camber term vanishes: the gamma = 0 curve is the same
-        Fy0_g0, muy_g0 = Fy0, muy
-    else:
-        Fy0_g0, muy_g0, _k, _sh, _sv, _b, _c, _e = _fy0(
-            p, Fz, alpha, 0.0, dfz, dpi, fz0p, r_smooth, is52
-        )
+    # (computed unconditionally: a call inside a branch keeps the loop from vectorising)
+    Fy0_g0, muy_g0, _k, _sh, _sv, _b, _c, _e = _fy0(
+        q, Fz, alpha, 0.0, dfz, dpi, fz0p, r_smooth, is52
+    )
 
     # aligning-torque coefficients [book 4.E34-4.E47, Besselink A58/A60]
-    SHt = p[ix.QHZ1] + p[ix.QHZ2] * dfz + (p[ix.QHZ3] + p[ix.QHZ4] * dfz) * g
+    SHt = q[ix.QHZ1] + q[ix.QHZ2] * dfz + (q[ix.QHZ3] + q[ix.QHZ4] * dfz) * g
     Kya_p = Kya + EPS * _sign1(Kya)
     alpha_r = alpha + SHy + SVy / Kya_p
     alpha_t = alpha + SHt
     Dt = (
-        (p[ix.QDZ1] + p[ix.QDZ2] * dfz) * (1.0 - p[ix.PPZ1] * dpi)
-        * (1.0 + p[ix.QDZ3] * g + p[ix.QDZ4] * g * g) * Fz_m * (R0 / fz0p) * p[ix.LTR]
+        (q[ix.QDZ1] + q[ix.QDZ2] * dfz) * (1.0 - q[ix.PPZ1] * dpi)
+        * (1.0 + q[ix.QDZ3] * g + q[ix.QDZ4] * g * g) * Fz_m * (R0 / fz0p) * q[ix.LTR]
     )  # fmt: skip
     Bt = (
-        (p[ix.QBZ1] + p[ix.QBZ2] * dfz + p[ix.QBZ3] * dfz * dfz)
-        * (1.0 + p[ix.QBZ4] * g + p[ix.QBZ5] * abs(g)) * p[ix.LKY] / p[ix.LMUY]
+        (q[ix.QBZ1] + q[ix.QBZ2] * dfz + q[ix.QBZ3] * dfz * dfz)
+        * (1.0 + q[ix.QBZ4] * g + q[ix.QBZ5] * abs(g)) * q[ix.LKY] / q[ix.LMUY]
     )  # fmt: skip
-    Ct = p[ix.QCZ1]
-    Et = (p[ix.QEZ1] + p[ix.QEZ2] * dfz + p[ix.QEZ3] * dfz * dfz) * (
-        1.0 + (p[ix.QEZ4] + p[ix.QEZ5] * g) * (2.0 / math.pi) * math.atan(Bt * Ct * alpha_t)
+    Ct = q[ix.QCZ1]
+    Et = (q[ix.QEZ1] + q[ix.QEZ2] * dfz + q[ix.QEZ3] * dfz * dfz) * (
+        1.0 + (q[ix.QEZ4] + q[ix.QEZ5] * g) * (2.0 / math.pi) * vm.atan(Bt * Ct * alpha_t)
     )
     if Et > 1.0:
         Et = 1.0
         flags |= F_ET
-    Dr_cam = (p[ix.QDZ8] + p[ix.QDZ9] * dfz) * (1.0 + p[ix.PPZ2] * dpi) + (
-        p[ix.QDZ10] + p[ix.QDZ11] * dfz
+    Dr_cam = (q[ix.QDZ8] + q[ix.QDZ9] * dfz) * (1.0 + q[ix.PPZ2] * dpi) + (
+        q[ix.QDZ10] + q[ix.QDZ11] * dfz
     ) * abs(g)
     Dr = (
-        Fz_m * R0 * ((p[ix.QDZ6] + p[ix.QDZ7] * dfz) * p[ix.LRES] + Dr_cam * g * p[ix.LKZC])
-        * p[ix.LMUY] * _sign(Vx) * math.cos(alpha)
+        Fz_m * R0 * ((q[ix.QDZ6] + q[ix.QDZ7] * dfz) * q[ix.LRES] + Dr_cam * g * q[ix.LKZC])
+        * q[ix.LMUY] * _sign(Vx) * _cos_from_tan(alpha, tan_alpha)
     )  # fmt: skip
-    Br = p[ix.QBZ9] * p[ix.LKY] / p[ix.LMUY] + p[ix.QBZ10] * By * Cy
+    Br = q[ix.QBZ9] * q[ix.LKY] / q[ix.LMUY] + q[ix.QBZ10] * By * Cy
 
     # combined longitudinal force [book 4.E50-4.E57]
-    Exa = p[ix.REX1] + p[ix.REX2] * dfz
+    Exa = q[ix.REX1] + q[ix.REX2] * dfz
     if Exa > 1.0:
         Exa = 1.0
         flags |= F_EXA
-    Cxa = p[ix.RCX1]
-    SHxa = p[ix.RHX1]
-    Bxa = (
-        (p[ix.RBX1] + p[ix.RBX3] * g * g) * p[ix.LXAL] / math.sqrt(1.0 + (p[ix.RBX2] * kappa) ** 2)
-    )
+    Cxa = q[ix.RCX1]
+    SHxa = q[ix.RHX1]
+    Bxa = (q[ix.RBX1] + q[ix.RBX3] * g * g) * q[ix.LXAL] / vm.sqrt(1.0 + (q[ix.RBX2] * kappa) ** 2)
     Gxa = _weight(Bxa, Cxa, Exa, alpha + SHxa) / _weight(Bxa, Cxa, Exa, SHxa)
     Fx = Gxa * Fx0
 
     # combined lateral force [book 4.E58-4.E67]
-    SHyk = p[ix.RHY1] + p[ix.RHY2] * dfz
-    Eyk = p[ix.REY1] + p[ix.REY2] * dfz
+    SHyk = q[ix.RHY1] + q[ix.RHY2] * dfz
+    Eyk = q[ix.REY1] + q[ix.REY2] * dfz
     if Eyk > 1.0:
         Eyk = 1.0
         flags |= F_EYK
-    Cyk = p[ix.RCY1]
+    Cyk = q[ix.RCY1]
     Byk = (
-        (p[ix.RBY1] + p[ix.RBY4] * g * g)
-        * p[ix.LYKA]
-        / math.sqrt(1.0 + (p[ix.RBY2] * (alpha - p[ix.RBY3])) ** 2)
+        (q[ix.RBY1] + q[ix.RBY4] * g * g)
+        * q[ix.LYKA]
+        / vm.sqrt(1.0 + (q[ix.RBY2] * (alpha - q[ix.RBY3])) ** 2)
     )
     Gyk = _weight(Byk, Cyk, Eyk, kappa + SHyk) / _weight(Byk, Cyk, Eyk, SHyk)
-    Fy = Gyk * Fy0 + _svyk(p, Fz, kappa, alpha, g, muy, dfz, r_smooth)
+    Fy = Gyk * Fy0 + _svyk(q, Fz, kappa, alpha, g, muy, dfz, r_smooth)
 
-    # overturning moment [Besselink 2010 draft eq. 49], low-load reduction
-    Fz_mx = Fz
-    if Fz < p[ix.FZMIN]:
-        Fz_mx = Fz * (Fz / p[ix.FZMIN]) ** 2
-    Mx = R0 * Fz_mx * p[ix.LMX] * (
-        p[ix.QSX1] * p[ix.LVMX]
-        - p[ix.QSX2] * g * (1.0 + p[ix.PPMX1] * dpi)
-        - p[ix.QSX12] * g * abs(g)
-        + p[ix.QSX3] * Fy / Fz0
-        + p[ix.QSX4]
-        * math.cos(p[ix.QSX5] * math.atan((p[ix.QSX6] * Fz_mx / Fz0) ** 2))
-        * math.sin(p[ix.QSX7] * g + p[ix.QSX8] * math.atan(p[ix.QSX9] * Fy / Fz0))
-        + p[ix.QSX10] * math.atan(p[ix.QSX11] * Fz_mx / Fz0) * g
-    ) + R0 * Fy * p[ix.LMX] * (p[ix.QSX13] + p[ix.QSX14] * abs(g))
+    Mx = _mx(q, Fz, g, dpi, Fy, R0, Fz0)
+    if not mx:
+        Mx = math.nan
 
     # rolling resistance moment [Besselink A48; MF 5.2 manual], MFeval reductions
     My = 0.0
     if Vx != 0.0:
         Fz_my = uFz
-        if uFz < p[ix.FZMIN]:
-            Fz_my = uFz * (uFz / p[ix.FZMIN])
-        vr = Vx / p[ix.LONGVL]
-        base = p[ix.QSY1] + p[ix.QSY2] * (Fx / Fz0) + p[ix.QSY3] * abs(vr) + p[ix.QSY4] * vr**4
+        if uFz < q[ix.FZMIN]:
+            Fz_my = uFz * (uFz / q[ix.FZMIN])
+        vr = Vx / q[ix.LONGVL]
+        base = q[ix.QSY1] + q[ix.QSY2] * (Fx / Fz0) + q[ix.QSY3] * abs(vr) + q[ix.QSY4] * vr**4
         if is52:
-            My = -R0 * Fz_my * p[ix.LMY] * base
+            My = -R0 * Fz_my * q[ix.LMY] * base
         else:
-            cam = (p[ix.QSY5] + p[ix.QSY6] * (Fz_my / Fz0)) * g * g
+            cam = (q[ix.QSY5] + q[ix.QSY6] * (Fz_my / Fz0)) * g * g
             My = (
                 -R0
                 * Fz0
-                * p[ix.LMY]
+                * q[ix.LMY]
                 * (base + cam)
-                * ((Fz_my / Fz0) ** p[ix.QSY7] * (pr / p[ix.NOMPRES]) ** p[ix.QSY8])
+                * (vm.pow_pos(Fz_my / Fz0, q[ix.QSY7]) * vm.pow_pos(pr / q[ix.NOMPRES], q[ix.QSY8]))
             )
         if Vx < 0.0:
             My = -My
-        high = p[ix.VXLOW] / abs(Vx) - 1.0
-        low = -1.0 - p[ix.VXLOW] - high
+        high = q[ix.VXLOW] / abs(Vx) - 1.0
+        low = -1.0 - q[ix.VXLOW] - high
         ku = kappa_in
         if low <= ku <= high:  # phase interpolated from (kappa=-1, 0) to (high, pi/2)
-            My = My * math.sin((math.pi / 2.0) * (ku + 1.0) / (high + 1.0))
+            My = My * vm.sin((math.pi / 2.0) * (ku + 1.0) / (high + 1.0))
         if ku < low:
             My = -My
 
     # combined aligning torque [book 4.E71-4.E75, Besselink A54-A56]
     k2 = (Kxk / Kya_p) ** 2 * kappa * kappa
-    alpha_r_eq = math.atan(math.sqrt(math.tan(alpha_r) ** 2 + k2)) * _sign(alpha_r)
-    alpha_t_eq = math.atan(math.sqrt(math.tan(alpha_t) ** 2 + k2)) * _sign(alpha_t)
-    s = R0 * (p[ix.SSZ1] + p[ix.SSZ2] * (Fy / Fz0) + (p[ix.SSZ3] + p[ix.SSZ4] * dfz) * g) * p[ix.LS]
-    Mzr = Dr * math.cos(math.atan(Br * alpha_r_eq)) * r_smooth
+    alpha_r_eq = vm.atan(vm.sqrt(vm.tan(alpha_r) ** 2 + k2)) * _sign(alpha_r)
+    alpha_t_eq = vm.atan(vm.sqrt(vm.tan(alpha_t) ** 2 + k2)) * _sign(alpha_t)
+    s = R0 * (q[ix.SSZ1] + q[ix.SSZ2] * (Fy / Fz0) + (q[ix.SSZ3] + q[ix.SSZ4] * dfz) * g) * q[ix.LS]
+    Mzr = Dr / vm.sqrt(1.0 + (Br * alpha_r_eq) ** 2) * r_smooth  # cos(atan x) = 1/sqrt(1+x²)
     bt = Bt * alpha_t_eq
-    t = Dt * math.cos(Ct * math.atan(bt - Et * (bt - math.atan(bt)))) * cos_alpha_prime
-    t = t * p[ix.LFZO] * r_smooth
-    if is52:
-        Mz = -t * (Fy - _svyk(p, Fz, kappa, alpha, g, muy_g0, dfz, r_smooth)) + Mzr + s * Fx
-    else:
-        Mz = -t * (Gyk * Fy0_g0) + Mzr + s * Fx
+    t = Dt * vm.cos(Ct * vm.atan(bt - Et * (bt - vm.atan(bt)))) * cos_alpha_prime
+    t = t * q[ix.LFZO] * r_smooth
+    svyk_g0 = _svyk(q, Fz, kappa, alpha, g, muy_g0, dfz, r_smooth)
+    Mz = -t * (Fy - svyk_g0) + Mzr + s * Fx if is52 else -t * (Gyk * Fy0_g0) + Mzr + s * Fx
 
     if limits:
         muy = abs(muy)
-    out[0] = Fx
-    out[1] = Fy
-    out[2] = Mx
-    out[3] = My
-    out[4] = Mz
-    out[5] = Kya
-    out[6] = Kxk
-    out[7] = mux
-    out[8] = muy
-    out[9] = t
-    out[10] = Mzr
-    out[11] = Fz
-    out[12] = kappa
-    out[13] = alpha
-    out[14] = gamma
-    out[15] = pr
-    return flags
+    return (Fx, Fy, Mx, My, Mz, Kya, Kxk, mux, muy, t, Mzr, Fz, kappa, alpha, gamma, pr,
+            flags)  # fmt: skip
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=vm.FASTMATH, error_model="numpy")
 def mf_batch(pm, tire, Fz, kappa, alpha, gamma, Vx, P, is52, limits, out, flags):
     """Evaluate ``n`` points; point ``j`` uses parameter row ``pm[tire[j]]``.
 
-    ``pm``: (B, n_params) C-contiguous; the inputs are flat float64 arrays of
-    length ``n``; ``out`` is (n, N_OUT); ``flags`` is int64 (n,). Points are
-    spread over numba's threads (``NUMBA_NUM_THREADS``; set it to 1 in worker
-    processes that already use every core).
+    ``pm``: (B, n_params); the inputs are flat float64 arrays of length ``n``; ``out`` is
+    (n, N_OUT); ``flags`` is int64 (n,). Points are spread over numba's threads
+    (``NUMBA_NUM_THREADS``; set it to 1 in worker processes that already use every core),
+    and each thread's loop is vectorised.
     """
+    pt = np.ascontiguousarray(pm.T)
     for j in prange(Fz.shape[0]):
-        flags[j] = mf_point(
-            pm[tire[j]], Fz[j], kappa[j], alpha[j], gamma[j], Vx[j], P[j], is52, limits, out[j]
-        )
+        r = mf_eval(pt, tire[j], Fz[j], kappa[j], alpha[j], gamma[j], Vx[j], P[j], is52, limits,
+                    True)  # fmt: skip
+        out[j, 0], out[j, 1], out[j, 2], out[j, 3] = r[0], r[1], r[2], r[3]
+        out[j, 4], out[j, 5], out[j, 6], out[j, 7] = r[4], r[5], r[6], r[7]
+        out[j, 8], out[j, 9], out[j, 10], out[j, 11] = r[8], r[9], r[10], r[11]
+        out[j, 12], out[j, 13], out[j, 14], out[j, 15] = r[12], r[13], r[14], r[15]
+        flags[j] = r[16]

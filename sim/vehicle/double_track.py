@@ -1,7 +1,7 @@
 """Batched double-track (four-wheel) handling model: the public front end.
 
 Axes ISO 8855 (x forward, y left, z up, yaw and roll by the right-hand rule);
-tires in ISO-W through :func:`sim.tire.mf_kernel.mf_point`. SI units inside;
+tires in ISO-W through :func:`sim.tire.mf_kernel.mf_eval`. SI units inside;
 the steering-wheel angle δ_H is an input in rad.
 
 States per individual (:data:`sim.vehicle.dt_kernel.STATE_NAMES`): v_x, v_y, r;
@@ -47,6 +47,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from sim.tire import mf_index
@@ -69,6 +70,7 @@ from sim.vehicle.dt_kernel import (
 )
 from sim.vehicle.load_transfer import roll_axis_arm
 from sim.vehicle.parameters import VehicleParameters
+from sim.vehicle.resample import onto_grid
 
 __all__ = [
     "LOAD_LAG",
@@ -209,6 +211,7 @@ def simulate(
     end_ay_drop: float = 0.0,
     record: tuple[str, ...] | None = None,
     half_steps: bool = False,
+    steps: np.ndarray | None = None,
 ) -> SimulationResult:
     """Integrate ``B`` vehicles through a prescribed steering and speed/brake programme.
 
@@ -249,6 +252,13 @@ def simulate(
         The inputs are sampled at ``t = j dt/2``, ``j = 0 .. 2n`` (the scheme's
         stage times); otherwise at ``t = k dt`` and linearly interpolated to the
         half steps (exact for piecewise-linear inputs with kinks on the grid).
+    steps:
+        A step schedule: ``n`` step sizes [s], each a whole multiple of ``dt``
+        (:meth:`sim.maneuvers.catalogue.ManeuverSettings.schedule`). The inputs are then
+        sampled at the schedule's step starts, middles and ends (``half_steps`` is
+        implied), and the signals, computed at the step ends, are interpolated onto the
+        uniform output grid ``t = k dt`` by :func:`sim.vehicle.resample.onto_grid` (exact
+        where the steps are ``dt``). ``None``: uniform steps ``dt``.
 
     Returns
     -------
@@ -262,6 +272,21 @@ def simulate(
     if delta_h.ndim != 2 or delta_h.shape[0] not in (1, b):
         raise ValueError(f"delta_h: expected shape (n+1,) or ({b}, n+1), got {delta_h.shape}")
     m = delta_h.shape[1]
+    if steps is not None:
+        steps = np.ascontiguousarray(steps, dtype=float)
+        units = np.rint(steps / dt)
+        if (
+            steps.ndim != 1
+            or m != 2 * steps.size + 1
+            or np.any(units < 1)
+            or np.any(np.abs(steps - units * dt) > 1e-9 * dt)
+        ):
+            raise ValueError(
+                f"steps: expected {(m - 1) // 2} whole multiples of dt = {dt:g} s matching the "
+                f"inputs' {m} step starts, middles and ends"
+            )
+        half_steps = True
+        record_every = 1
     if half_steps and m % 2 == 0:
         raise ValueError(f"delta_h: half-step inputs need an odd length 2n+1, got {m}")
     if not (dt > 0 and record_every >= 1):
@@ -271,6 +296,7 @@ def simulate(
     if not half_steps:
         delta_h, vr, ab = _to_half_steps(delta_h), _to_half_steps(vr), _to_half_steps(ab)
     n = (delta_h.shape[1] - 1) // 2 + 1  # grid points
+    hs = np.full(n - 1, float(dt)) if steps is None else steps
     if np.any(ab < 0):
         raise ValueError("brake_decel: must be >= 0 (a deceleration demand)")
     st = static_tire_quantities((front, rear), vehicle, v0)
@@ -296,14 +322,20 @@ def simulate(
     status = np.zeros(b, dtype=np.int64)
     end_step = np.zeros(b, dtype=np.int64)
     kern.integrate(
-        x0, np.ascontiguousarray(delta_h), vr, ab, float(dt), int(record_every),
+        x0, np.ascontiguousarray(delta_h), vr, ab, hs, int(record_every),
         vehicle_vector(vehicle), np.ascontiguousarray(wheel_geometry(vehicle)), pm, st["re"],
         st["sigma_alpha"], st["sigma_kappa"], st["pressure"], st["is52"], st["kappa_peak"],
         bool(abs_control), float(stop_speed), float(end_ay_above), float(end_ay_drop), sel,
-        signals, status, end_step,
+        signals, status, end_step, numba.get_num_threads(),
     )  # fmt: skip
-    t = np.arange(n_rec) * dt * record_every
-    t_end = np.where(status == STATUS_STOPPED, end_step * dt, np.nan)
+    if steps is None:
+        t = np.arange(n_rec) * dt * record_every
+        t_end = np.where(status == STATUS_STOPPED, end_step * dt, np.nan)
+        sig = {name: signals[:, :, j] for j, name in enumerate(names)}
+    else:
+        nodes = np.concatenate([[0], np.cumsum(units)])  # step ends in units of dt
+        t = np.arange(nodes[-1] + 1) * dt
+        t_end = np.where(status == STATUS_STOPPED, nodes[end_step] * dt, np.nan)
+        sig = {name: onto_grid(nodes, signals[:, :, j]) for j, name in enumerate(names)}
     status = np.where(status == STATUS_STOPPED, STATUS_OK, status)
-    sig = {name: signals[:, :, j] for j, name in enumerate(names)}
     return SimulationResult(t, sig, status, [STATUS_REASONS[int(s)] for s in status], t_end)

@@ -1,7 +1,7 @@
 """Compiled right-hand side and time loop of the batched double-track model.
 
 Axes ISO 8855 (x forward, y left, z up; yaw and roll by the right-hand rule);
-tires in ISO-W through :func:`sim.tire.mf_kernel.mf_point`; SI units. The public
+tires in ISO-W through :func:`sim.tire.mf_kernel.mf_eval`; SI units. The public
 front end, with the equations written out, is :mod:`sim.vehicle.double_track`.
 
 Scheme: third-order exponential time differencing ETD3RK (Cox & Matthews 2002,
@@ -16,6 +16,11 @@ integrated with their matrix φ-functions (exact for the linear part); the rest
 of the state gets Kutta's explicit third-order weights. Three tire evaluations
 per wheel and step. ADR 0005 and ``docs/vehicle-convergence.md`` give the
 measurements behind the choice (ROS2 and ETD2 were tried first) and the steps.
+
+Layout (ADR 0022): the batch is cut into one chunk per thread, and a chunk's vehicles advance
+together, stage by stage: the wheels' kinematics per vehicle (:func:`_rhs_wheels`), the Magic
+Formula at all of the chunk's wheels in one loop that compiles to SIMD code (:func:`_tires`),
+then forces and derivatives per vehicle (:func:`_rhs_forces`).
 """
 
 from __future__ import annotations
@@ -25,7 +30,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from sim.tire.mf_kernel import N_OUT, mf_point
+from sim import vmath as vm
+from sim.tire.mf_kernel import mf_eval
 from sim.vehicle.load_transfer import wheel_loads_with_roll
 from sim.vehicle.parameters import G
 
@@ -75,21 +81,88 @@ STATUS_REASONS = {
 N_VEH = 20
 
 
-@njit(cache=True)
-def _rhs(s, ds, aux, jac, dh, vref, abrake, veh, geo, pm, row0, re, sig_a, sig_k, pres, is52,
-         kabs, abs_on, out):  # fmt: skip
-    """Derivative ``ds`` of one individual's state ``s``; signals to ``aux``, J blocks to ``jac``.
+#: Per-wheel quantities the two halves of the right-hand side share (columns of ``kin``).
+K_COS, K_SIN, K_VL, K_DEN, K_RA, K_RK, K_FZ = range(7)
+N_KIN = 7
 
-    ``jac[i]`` = (∂ω̇/∂ω, ∂ω̇/∂κ', ∂κ̇'/∂ω, ∂κ̇'/∂κ', ∂α̇'/∂α') of wheel ``i``.
+
+@njit(cache=True, fastmath=vm.FASTMATH, error_model="numpy")
+def _rhs_wheels(s, ds, dh, veh, geo, toe_cs, sig_a, sig_k, pres, tire_in, col0, kin):
+    """First half of the derivative of one individual's state ``s``: the wheels' kinematics.
+
+    Writes the tire inputs of its four wheels into columns ``col0 .. col0 + 3`` of
+    ``tire_in`` (rows: F_z [N], κ' [-], α' [rad], γ [rad], v_l [m/s], p [Pa]; ISO-W), the
+    relaxation derivatives ``ds[7:15]`` and the quantities :func:`_rhs_forces` needs into
+    ``kin`` (4, :data:`N_KIN`). ``toe_cs`` (2, 4): cos and sin of each wheel's static steer
+    ``geo[2]``; a front wheel's steer angle δ + toe comes from the angle-addition theorem.
+    """
+    vx, vy, r = s[0], s[1], s[2]
+    phi, dphi = s[18], s[19]
+    fz = wheel_loads_with_roll(
+        veh[V_M], veh[V_LF], veh[V_LR], veh[V_H], veh[V_TF], veh[V_TR], veh[V_HRCF],
+        veh[V_HRCR], s[20], s[21], veh[V_KF] * phi + veh[V_DF] * dphi,
+        veh[V_KR] * phi + veh[V_DR] * dphi,
+    )  # fmt: skip
+    delta = dh / veh[V_IS]
+    sin_d, cos_d = vm.sincos(delta)
+    for i in range(4):
+        c, sn = toe_cs[0, i], toe_cs[1, i]
+        if i < 2:  # front: cos and sin of delta + toe
+            c, sn = cos_d * c - sin_d * sn, sin_d * c + cos_d * sn
+        vxi = vx - geo[1, i] * r
+        vyi = vy + geo[0, i] * r
+        vl = vxi * c + vyi * sn
+        vs = -vxi * sn + vyi * c
+        avl = abs(vl)
+        den = max(avl, V_MIN)
+        alpha = vm.atan(vs / max(avl, 1e-9))  # = atan2(vs, |v_l|), the denominator is > 0
+        ra = avl / sig_a[i]
+        rk = avl / sig_k[i]
+        kin[i, K_COS], kin[i, K_SIN], kin[i, K_VL], kin[i, K_DEN] = c, sn, vl, den
+        kin[i, K_RA], kin[i, K_RK] = ra, rk
+        fzi = fz[i] if fz[i] > 0.0 else 0.0
+        kin[i, K_FZ] = fzi
+        ds[7 + i] = ra * (alpha - s[7 + i])
+        j = col0 + i
+        tire_in[0, j] = fzi
+        tire_in[1, j] = s[11 + i]
+        tire_in[2, j] = s[7 + i]
+        tire_in[3, j] = geo[3, i] + geo[4, i] * phi
+        tire_in[4, j] = vl
+        tire_in[5, j] = pres[i]
+
+
+@njit(cache=True, fastmath=vm.FASTMATH, error_model="numpy", pipeline_class=vm.NoAliasCompiler)
+def _tires(pt, is52, fz, kappa, alpha, gamma, vl, pres, fx, fy, my, mz, kxk):
+    """The Magic Formula at every wheel of a chunk of vehicles (one vectorised loop).
+
+    ``pt`` (n_params, n): each wheel's coefficients as a column; the other arrays (n,), all
+    distinct (compiled with :class:`sim.vmath.NoAliasCompiler`). The loop compiles to SIMD
+    code (:func:`sim.tire.mf_kernel.mf_eval`, ADR 0022).
+    """
+    for j in range(fz.shape[0]):
+        r = mf_eval(pt, j, fz[j], kappa[j], alpha[j], gamma[j], vl[j], pres[j], is52[j], True,
+                    False)  # fmt: skip
+        fx[j] = r[0]
+        fy[j] = r[1]
+        my[j] = r[3]
+        mz[j] = r[4]
+        kxk[j] = r[6]
+
+
+@njit(cache=True, fastmath=vm.FASTMATH, error_model="numpy")
+def _rhs_forces(s, ds, aux, jac, dh, vref, abrake, veh, geo, re, kabs, abs_on, tire_out, col0,
+                kin):  # fmt: skip
+    """Second half of the derivative of one individual: forces, wheel spin and body motion.
+
+    Reads its wheels' tire outputs from columns ``col0 .. col0 + 3`` of ``tire_out`` (rows:
+    F_x, F_y, M_y, M_z [N, N m], K_xκ [N]; ISO-W) and ``kin`` from :func:`_rhs_wheels`;
+    writes the rest of ``ds``, the signals ``aux`` and the J blocks ``jac``
+    (``jac[i]`` = (∂ω̇/∂ω, ∂ω̇/∂κ', ∂κ̇'/∂ω, ∂κ̇'/∂κ', ∂α̇'/∂α') of wheel ``i``).
     """
     vx, vy, r = s[0], s[1], s[2]
     phi, dphi = s[18], s[19]
     m = veh[V_M]
-    fz = wheel_loads_with_roll(
-        m, veh[V_LF], veh[V_LR], veh[V_H], veh[V_TF], veh[V_TR], veh[V_HRCF], veh[V_HRCR],
-        s[20], s[21], veh[V_KF] * phi + veh[V_DF] * dphi, veh[V_KR] * phi + veh[V_DR] * dphi,
-    )  # fmt: skip
-    delta = dh / veh[V_IS]
     speed_ctrl = not math.isnan(vref)
     e = vref - vx if speed_ctrl else 0.0
     f_drive = m * (KP_SPEED * e + KI_SPEED * s[22]) if speed_ctrl else 0.0
@@ -100,32 +173,18 @@ def _rhs(s, ds, aux, jac, dh, vref, abrake, veh, geo, pm, row0, re, sig_a, sig_k
     sum_mz = 0.0
     for i in range(4):
         front = i < 2
-        d_i = geo[2, i] + (delta if front else 0.0)
-        c, sn = math.cos(d_i), math.sin(d_i)
-        vxi = vx - geo[1, i] * r
-        vyi = vy + geo[0, i] * r
-        vl = vxi * c + vyi * sn
-        vs = -vxi * sn + vyi * c
-        avl = abs(vl)
-        den = max(avl, V_MIN)
-        alpha = math.atan2(vs, max(avl, 1e-9))
-        w = s[3 + i]
-        rei = re[i]
-        kappa = (w * rei - vl) / den
-        ra = avl / sig_a[i]
-        rk = avl / sig_k[i]
-        ds[7 + i] = ra * (alpha - s[7 + i])
-        ds[11 + i] = rk * (kappa - s[11 + i])
-        gamma = geo[3, i] + geo[4, i] * phi
-        fzi = fz[i] if fz[i] > 0.0 else 0.0
-        mf_point(pm[row0 + i], fzi, s[11 + i], s[7 + i], gamma, vl, pres[i], is52[i], True, out)
-        fx, fy, my, mz = out[0], out[1], out[3], out[4]
-        kxk = out[6] if out[6] > 0.0 else 0.0
+        j = col0 + i
+        c, sn, vl, den = kin[i, K_COS], kin[i, K_SIN], kin[i, K_VL], kin[i, K_DEN]
+        ra, rk = kin[i, K_RA], kin[i, K_RK]
+        fx, fy, my, mz = tire_out[0, j], tire_out[1, j], tire_out[2, j], tire_out[3, j]
+        kxk = tire_out[4, j] if tire_out[4, j] > 0.0 else 0.0
         fxb = fx * c - fy * sn
         fyb = fx * sn + fy * c
         sum_x += fxb
         sum_y += fyb
         sum_mz += geo[0, i] * fyb - geo[1, i] * fxb + mz
+        w = s[3 + i]
+        rei = re[i]
         share_d = veh[V_DRIVE_F] if front else 1.0 - veh[V_DRIVE_F]
         share_b = veh[V_BRAKE_F] if front else 1.0 - veh[V_BRAKE_F]
         t_drive = 0.5 * share_d * f_drive * rei
@@ -146,12 +205,14 @@ def _rhs(s, ds, aux, jac, dh, vref, abrake, veh, geo, pm, row0, re, sig_a, sig_k
         if w <= 0.0 and wdot < 0.0:
             wdot = 0.0  # a locked wheel does not spin backwards
         ds[3 + i] = wdot
+        kappa = (w * rei - vl) / den
+        ds[11 + i] = rk * (kappa - s[11 + i])
         jac[i, 0] = -K_ABS if controlled else 0.0
         jac[i, 1] = 0.0 if controlled else -rei * kxk / iw
         jac[i, 2] = rk * rei / den
         jac[i, 3] = -rk
         jac[i, 4] = -ra
-        aux[_FZ + i] = fzi
+        aux[_FZ + i] = kin[i, K_FZ]
         aux[_ALPHA + i] = s[7 + i]
         aux[_KAPPA + i] = s[11 + i]
         aux[_FX + i] = fx
@@ -165,8 +226,9 @@ def _rhs(s, ds, aux, jac, dh, vref, abrake, veh, geo, pm, row0, re, sig_a, sig_k
     ds[1] = ay - r * vx
     ds[2] = sum_mz / veh[V_IZ]
     psi = s[17]
-    ds[15] = vx * math.cos(psi) - vy * math.sin(psi)
-    ds[16] = vx * math.sin(psi) + vy * math.cos(psi)
+    sin_psi, cos_psi = vm.sincos(psi)
+    ds[15] = vx * cos_psi - vy * sin_psi
+    ds[16] = vx * sin_psi + vy * cos_psi
     ds[17] = r
     hp = veh[V_HP]
     ds[18] = dphi
@@ -326,11 +388,15 @@ def _stage(stage, s, fu, fa, fb, da, db, res, m, lm, h):
             res[i1] = s[i1] + h * r1
 
 
-@njit(cache=True, parallel=True)
-def integrate(x0, delta_h, v_ref, a_brake, dt, every, veh, geo, pm, re, sig_a, sig_k, pres, is52,
+@njit(cache=True, parallel=True, fastmath=vm.FASTMATH, error_model="numpy")
+def integrate(x0, delta_h, v_ref, a_brake, hs, every, veh, geo, pm, re, sig_a, sig_k, pres, is52,
               kabs, abs_on, stop_speed, end_ay_above, end_ay_drop, record, signals, status,
-              end_step):  # fmt: skip
-    """Exponential RK time loop (ETD3RK) over ``B`` independent individuals (``prange`` over B).
+              end_step, n_chunks):  # fmt: skip
+    """Exponential RK time loop (ETD3RK) over ``B`` independent individuals.
+
+    The batch is cut into one chunk per thread (``prange`` over chunks); each chunk runs
+    :func:`_integrate_chunk`, which advances all its individuals together, step by step, so
+    that the tire evaluations of every stage are one vectorised loop (:func:`_tires`).
 
     Cox & Matthews 2002 (J. Comput. Phys. 176, eq. 26–28) third-order exponential
     time differencing, for ``x' = L x + N(x, t)`` with ``L`` the block-diagonal
@@ -344,7 +410,10 @@ def integrate(x0, delta_h, v_ref, a_brake, dt, every, veh, geo, pm, re, sig_a, s
     with ``c_x = φ1 - 3φ2 + 4φ3``, ``c_a = 4φ2 - 8φ3``, ``c_b = 4φ3 - φ2`` of ``hL``;
     for ``L = 0`` this is Kutta's third-order method (1/6, 2/3, 1/6).
 
-    Inputs on the half-step grid ``t = j dt/2``, ``j = 0 .. 2n``: ``delta_h``
+    Step sizes ``hs`` ``(n,)`` [s] (uniform or a schedule: fine steps where the inputs and the
+    response change fast, longer ones where they do not; see
+    :meth:`sim.maneuvers.catalogue.ManeuverSettings.schedule`). Inputs at the step starts,
+    middles and ends ``t_0, t_0 + h_0/2, t_1, …`` (``t_k`` = Σ_{i<k} h_i): ``delta_h``
     ``(1 or B, 2n+1)`` [rad]; ``v_ref`` ``(2n+1,)`` [m/s] (NaN: speed control off);
     ``a_brake`` ``(2n+1,)`` demanded deceleration [m/s²]. Every ``every`` steps the
     signals ``record`` (indices into :data:`SIGNAL_NAMES`) are written to
@@ -353,75 +422,131 @@ def integrate(x0, delta_h, v_ref, a_brake, dt, every, veh, geo, pm, re, sig_a, s
     normally (``STATUS_STOPPED``), and so does one whose lagged |a_y| exceeds
     ``end_ay_above`` (if > 0) or, after exceeding 2 m/s², falls by the fraction
     ``end_ay_drop`` (if > 0) below its running maximum. ``end_step[b]`` is the
-    last integrated step.
+    last integrated step. ``n_chunks``: how many chunks (threads) to cut the batch into.
     """
     b_count = x0.shape[0]
+    n_chunks = max(1, min(b_count, n_chunks))
+    toe_cs = np.empty((2, 4))
+    for i in range(4):
+        toe_cs[0, i], toe_cs[1, i] = math.cos(geo[2, i]), math.sin(geo[2, i])
+    for ch in prange(n_chunks):
+        b0 = ch * b_count // n_chunks
+        b1 = (ch + 1) * b_count // n_chunks
+        _integrate_chunk(b0, b1, x0, delta_h, v_ref, a_brake, hs, every, veh, geo, toe_cs, pm, re,
+                         sig_a, sig_k, pres, is52, kabs, abs_on, stop_speed, end_ay_above,
+                         end_ay_drop, record, signals, status, end_step)  # fmt: skip
+
+
+@njit(cache=True, fastmath=vm.FASTMATH, error_model="numpy")
+def _integrate_chunk(b0, b1, x0, delta_h, v_ref, a_brake, hs, every, veh, geo, toe_cs, pm, re,
+                     sig_a, sig_k, pres, is52, kabs, abs_on, stop_speed, end_ay_above, end_ay_drop,
+                     record, signals, status, end_step):  # fmt: skip
+    """Individuals ``b0 .. b1 - 1`` of :func:`integrate`, advanced together.
+
+    States are rows (individual, state); the tire inputs and outputs of a stage are columns
+    (one per wheel, ``4 (b - b0) + i``), so :func:`_tires` runs over all of them at once.
+    A frozen individual (failed or ended) keeps its state and is skipped.
+    """
+    nb = b1 - b0
+    nw = 4 * nb
     n_steps = (v_ref.shape[0] - 1) // 2
     n_rec_sig = record.shape[0]
-    h = dt
-    filt = np.empty((N_FUN, 4))
-    fa_c = np.empty(N_FUN, dtype=np.complex128)
-    z = -h / LOAD_LAG
-    _block_functions(z, 0.0, 0.0, z, fa_c, np.empty(N_FUN), np.empty(N_FUN), filt)
-    for b in prange(b_count):
-        s = x0[b].copy()
-        fu = np.empty(N_STATE)
-        fa = np.empty(N_STATE)
-        fb = np.empty(N_STATE)
-        da = np.empty(N_STATE)
-        db = np.empty(N_STATE)
-        xa = np.empty(N_STATE)
-        jac = np.zeros((4, 5))
-        jac2 = np.zeros((4, 5))
-        m = np.empty((N_BLOCKS, N_FUN, 4))
-        m[FILTER_BLOCK] = filt
-        lm = np.empty((N_BLOCKS, 4))
-        ca = np.empty(N_FUN, dtype=np.complex128)
-        ra = np.empty(N_FUN)
-        rd = np.empty(N_FUN)
-        aux = np.zeros(N_SIGNAL)
-        junk = np.zeros(N_SIGNAL)
-        out = np.empty(N_OUT)
-        row0 = 4 * b
-        dh_row = delta_h[b] if delta_h.shape[0] > 1 else delta_h[0]
-        rb, sab, skb, pb, ib, kb = re[b], sig_a[b], sig_k[b], pres[b], is52[b], kabs[b]
+    pt = np.ascontiguousarray(pm[4 * b0 : 4 * b1].T)
+    is52w = np.empty(nw, dtype=np.bool_)
+    for j in range(nw):
+        is52w[j] = is52[b0 + j // 4, j % 4]
+    tin = np.empty((6, nw))
+    fx = np.empty(nw)
+    fy = np.empty(nw)
+    my = np.empty(nw)
+    mz = np.empty(nw)
+    kxk = np.empty(nw)
+    tout = np.empty((5, nw))
+    kin = np.empty((nb, 4, N_KIN))
+    S = np.empty((nb, N_STATE))
+    FU = np.empty((nb, N_STATE))
+    FA = np.empty((nb, N_STATE))
+    FB = np.empty((nb, N_STATE))
+    DA = np.empty((nb, N_STATE))
+    DB = np.empty((nb, N_STATE))
+    XA = np.empty((nb, N_STATE))
+    JAC = np.zeros((nb, 4, 5))
+    JAC2 = np.zeros((nb, 4, 5))
+    M = np.empty((nb, N_BLOCKS, N_FUN, 4))
+    LM = np.empty((nb, N_BLOCKS, 4))
+    ca = np.empty(N_FUN, dtype=np.complex128)
+    ra = np.empty(N_FUN)
+    rd = np.empty(N_FUN)
+    AUX = np.zeros((nb, N_SIGNAL))
+    junk = np.zeros(N_SIGNAL)
+    active = np.ones(nb, dtype=np.bool_)
+    ay_peak = np.zeros(nb)
+    h_filter = -1.0  # the step the filter block's functions were computed for
+    for lb in range(nb):
+        b = b0 + lb
+        S[lb] = x0[b]
         signals[b, :, :] = np.nan
         end_step[b] = n_steps
-        ay_peak = 0.0
-        for k in range(n_steps + 1):
-            j0 = 2 * k
-            _rhs(s, fu, aux, jac, dh_row[j0], v_ref[j0], a_brake[j0], veh, geo, pm, row0, rb, sab,
-                 skb, pb, ib, kb, abs_on, out)  # fmt: skip
-            if k % every == 0:
-                row = k // every
-                for j in range(n_rec_sig):
-                    signals[b, row, j] = aux[record[j]]
-            if k == n_steps:
-                break
-            _block_matrices(jac, lm)
+    n_active = nb
+    for k in range(n_steps + 1):
+        j0 = 2 * k
+        # f(x) at the step start
+        _stage_rhs(S, FU, AUX, JAC, True, j0, b0, delta_h, v_ref, a_brake, veh, geo, toe_cs, pt,
+                   is52w, re, sig_a, sig_k, pres, kabs, abs_on, tin, fx, fy, my, mz, kxk, tout,
+                   kin, active, junk)  # fmt: skip
+        if k % every == 0:
+            row = k // every
+            for lb in range(nb):
+                if active[lb]:
+                    for j in range(n_rec_sig):
+                        signals[b0 + lb, row, j] = AUX[lb, record[j]]
+        if k == n_steps:
+            break
+        h = hs[k]
+        if h != h_filter:  # the filter block is constant for a given step
+            z = -h / LOAD_LAG
+            for lb in range(nb):
+                _block_functions(z, 0.0, 0.0, z, ca, ra, rd, M[lb, FILTER_BLOCK])
+            h_filter = h
+        # stage a at t + h/2
+        for lb in range(nb):
+            if not active[lb]:
+                continue
+            s, fu, da, xa, m, lm = S[lb], FU[lb], DA[lb], XA[lb], M[lb], LM[lb]
+            _block_matrices(JAC[lb], lm)
             for blk in range(N_BLOCKS - 1):  # the filter block is constant
                 _block_functions(h * lm[blk, 0], h * lm[blk, 1], h * lm[blk, 2], h * lm[blk, 3],
                                  ca, ra, rd, m[blk])  # fmt: skip
-            # stage a at t + h/2
             for j in range(N_STATE):
                 da[j] = 0.5 * h * fu[j]
-            _stage(0, s, fu, fa, fb, da, db, da, m, lm, h)
+            _stage(0, s, fu, FA[lb], FB[lb], da, DB[lb], da, m, lm, h)
             for j in range(N_STATE):
                 xa[j] = s[j] + da[j]
-            _rhs(xa, fa, junk, jac2, dh_row[j0 + 1], v_ref[j0 + 1], a_brake[j0 + 1], veh, geo, pm,
-                 row0, rb, sab, skb, pb, ib, kb, abs_on, out)  # fmt: skip
-            # stage b at t + h
+        _stage_rhs(XA, FA, AUX, JAC2, False, j0 + 1, b0, delta_h, v_ref, a_brake, veh, geo,
+                   toe_cs, pt, is52w, re, sig_a, sig_k, pres, kabs, abs_on, tin, fx, fy, my, mz,
+                   kxk, tout, kin, active, junk)  # fmt: skip
+        # stage b at t + h
+        for lb in range(nb):
+            if not active[lb]:
+                continue
+            s, fu, fa, db, xa = S[lb], FU[lb], FA[lb], DB[lb], XA[lb]
             for j in range(N_STATE):
                 db[j] = h * (2.0 * fa[j] - fu[j])
-            _stage(1, s, fu, fa, fb, da, db, db, m, lm, h)
+            _stage(1, s, fu, fa, FB[lb], DA[lb], db, db, M[lb], LM[lb], h)
             for j in range(N_STATE):
                 xa[j] = s[j] + db[j]
-            _rhs(xa, fb, junk, jac2, dh_row[j0 + 2], v_ref[j0 + 2], a_brake[j0 + 2], veh, geo, pm,
-                 row0, rb, sab, skb, pb, ib, kb, abs_on, out)  # fmt: skip
-            # x_{n+1}: Kutta's weights for the plain states, the exponential form for the blocks
+        _stage_rhs(XA, FB, AUX, JAC2, False, j0 + 2, b0, delta_h, v_ref, a_brake, veh, geo,
+                   toe_cs, pt, is52w, re, sig_a, sig_k, pres, kabs, abs_on, tin, fx, fy, my, mz,
+                   kxk, tout, kin, active, junk)  # fmt: skip
+        # x_{n+1}: Kutta's weights for the plain states, the exponential form for the blocks
+        for lb in range(nb):
+            if not active[lb]:
+                continue
+            b = b0 + lb
+            s, fu, fa, fb, xa = S[lb], FU[lb], FA[lb], FB[lb], XA[lb]
             for j in range(N_STATE):
                 xa[j] = s[j] + h * (fu[j] + 4.0 * fa[j] + fb[j]) / 6.0
-            _stage(2, s, fu, fa, fb, da, db, xa, m, lm, h)
+            _stage(2, s, fu, fa, fb, DA[lb], DB[lb], xa, M[lb], LM[lb], h)
             finite = True
             for j in range(N_STATE):
                 s[j] = xa[j]
@@ -430,6 +555,7 @@ def integrate(x0, delta_h, v_ref, a_brake, dt, every, veh, geo, pm, re, sig_a, s
             for i in range(4):
                 if s[3 + i] < 0.0:
                     s[3 + i] = 0.0
+            rb = re[b]
             code = STATUS_OK
             if not finite:
                 code = STATUS_NONFINITE
@@ -446,10 +572,45 @@ def integrate(x0, delta_h, v_ref, a_brake, dt, every, veh, geo, pm, re, sig_a, s
                     if s[3 + i] * rb[i] < LOCK_FRACTION * s[0]:
                         code = STATUS_LOCKUP
             if code == STATUS_OK and end_ay_drop > 0.0:
-                ay_peak = max(ay_peak, abs(s[21]))
-                if ay_peak > 2.0 and abs(s[21]) < (1.0 - end_ay_drop) * ay_peak:
+                ay_peak[lb] = max(ay_peak[lb], abs(s[21]))
+                if ay_peak[lb] > 2.0 and abs(s[21]) < (1.0 - end_ay_drop) * ay_peak[lb]:
                     code = STATUS_STOPPED
             if code != STATUS_OK:
                 status[b] = code
                 end_step[b] = k
-                break
+                active[lb] = False
+                n_active -= 1
+        if n_active == 0:
+            break
+
+
+@njit(cache=True, fastmath=vm.FASTMATH, error_model="numpy")
+def _stage_rhs(X, F, AUX, JAC, keep_aux, j_in, b0, delta_h, v_ref, a_brake, veh, geo, toe_cs, pt,
+               is52w, re, sig_a, sig_k, pres, kabs, abs_on, tin, fx, fy, my, mz, kxk, tout, kin,
+               active, junk):  # fmt: skip
+    """``F[lb] = f(X[lb])`` for every active individual of a chunk at input sample ``j_in``:
+    the wheels' kinematics per individual, the tires all at once, then the forces."""
+    nb = X.shape[0]
+    single_dh = delta_h.shape[0] == 1
+    for lb in range(nb):
+        if active[lb]:
+            b = b0 + lb
+            dh = delta_h[0, j_in] if single_dh else delta_h[b, j_in]
+            _rhs_wheels(X[lb], F[lb], dh, veh, geo, toe_cs, sig_a[b], sig_k[b], pres[b], tin,
+                        4 * lb, kin[lb])  # fmt: skip
+    _tires(pt, is52w, tin[0], tin[1], tin[2], tin[3], tin[4], tin[5], fx, fy, my, mz, kxk)
+    for j in range(fx.shape[0]):
+        tout[0, j], tout[1, j], tout[2, j], tout[3, j], tout[4, j] = (
+            fx[j],
+            fy[j],
+            my[j],
+            mz[j],
+            kxk[j],
+        )
+    for lb in range(nb):
+        if active[lb]:
+            b = b0 + lb
+            dh = delta_h[0, j_in] if single_dh else delta_h[b, j_in]
+            _rhs_forces(X[lb], F[lb], AUX[lb] if keep_aux else junk, JAC[lb], dh, v_ref[j_in],
+                        a_brake[j_in], veh, geo, re[b], kabs[b], abs_on, tout, 4 * lb,
+                        kin[lb])  # fmt: skip

@@ -58,14 +58,15 @@ def test_programs_follow_their_definitions():
 
     step = maneuver_settings("step_steer", {"delta_h_deg": 20.0})
     p = step.program()
-    t = np.arange(p.delta_h.shape[1]) * p.dt / 2
+    t = p.input_times()
+    assert p.steps is not None and np.all(p.steps[t[:-1:2] >= step.t_start_s][:10] == p.dt)
     assert p.delta_h[0, -1] == pytest.approx(math.radians(20.0))
     assert np.interp(p.meta["t_event"], t, p.delta_h[0]) == pytest.approx(math.radians(10.0))
     assert np.all(p.delta_h[0, t < step.t_start_s] == 0.0)
 
     sine = maneuver_settings("single_sine", {"delta_h_deg": 30.0, "frequency_hz": 0.5})
     p = sine.program()
-    t = np.arange(p.delta_h.shape[1]) * p.dt / 2
+    t = p.input_times()
     tau = t - sine.t_start_s
     inside = (tau >= 0) & (tau <= 2.0)
     expected = np.where(inside, np.radians(30.0) * np.sin(np.pi * tau), 0.0)

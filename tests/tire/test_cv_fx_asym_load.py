@@ -53,7 +53,9 @@ def test_setting_it_moves_the_vertical_shift_and_keeps_the_other_fx_cvs():
     fnom = float(tire["FNOMIN"][0])
     assert _pasym(new, 0.5 * fnom) - _pasym(new, fnom) == pytest.approx(-0.02, abs=2e-6)
     np.testing.assert_allclose(mf_to_cv(new, others)[0], before, rtol=1e-9)
-    changed = {k for k in tire.values if not np.array_equal(tire.values[k], new.values[k])}
+    # changed beyond the aligning-torque fixed point's tolerance (QHZ1 is re-solved, ~1e-9)
+    changed = {k for k in tire.values
+               if not np.allclose(new.values[k], tire.values[k], rtol=1e-8, atol=0.0)}  # fmt: skip
     # the shift's load term, and at the second load the peak factor and curvature that keep
     # μ_x and the peak slip there (FNOMIN's PVX1 stays: dfz = 0 at FNOMIN)
     assert changed == {"PVX2", "PDX2", "PEX2"}, changed
