@@ -87,7 +87,8 @@ def render(names, v) -> tuple[str, float]:
         f"(acceptance: < {LIMIT:.1%}).",
         "",
         "Relative change |x(s) − x(s/2)| / |x(s/2)|, the largest over the three tires; s = step /"
-        " default step (a step schedule scales with it). A dash: the criterion is missing for every tire (e.g. no resonance "
+        " default step (a step schedule scales with it). A dash: the criterion is missing for "
+        "every tire (e.g. no resonance "
         "peak inside the band, no critical speed for an understeering car).",
         "",
         "| OMC | maneuver | value (MF 6.1, display unit) | 2 → 1 | **1 → ½** | ½ → ¼ |",
