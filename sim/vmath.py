@@ -18,7 +18,7 @@ Method (each function's docstring gives its reduction and series):
 
 Accuracy (``tests/test_vmath.py``, against the C library over wide ranges): relative error
 ≤ 4e-16 for :func:`atan`, :func:`sin`, :func:`cos` (|x| < 1e5), :func:`exp`, :func:`log`;
-≤ 1e-15 for :func:`tan` and :func:`atan2`; :func:`pow_pos` ≤ 4e-16 · (1 + |y ln x|).
+≤ 2e-15 for :func:`tan`; :func:`pow_pos` ≤ 4e-16 · (1 + |y ln x|).
 Special values follow IEEE 754 / C99: NaN in, NaN out; ``exp`` overflows to ``inf`` above
 709.78 and underflows to 0; ``log(0) = -inf``, ``log(x < 0) = NaN``, ``log(inf) = inf``.
 """
@@ -173,16 +173,6 @@ def atan(x: float) -> float:
     if big:
         r = PIO2 - r
     return -r if x < 0.0 else r
-
-
-@njit(cache=True, forceinline=True, fastmath=FASTMATH, error_model="numpy")
-def atan2(y: float, x: float) -> float:
-    """Four-quadrant arc tangent of ``y / x`` [rad] in (−π, π] (C99 ``atan2`` for finite
-    arguments, not both zero: then 0)."""
-    a = atan(y / x) if x != 0.0 else (PIO2 if y > 0.0 else (-PIO2 if y < 0.0 else 0.0))
-    if x < 0.0:
-        a = a + PI if y >= 0.0 else a - PI
-    return a
 
 
 @njit(cache=True, forceinline=True, fastmath=FASTMATH, error_model="numpy")

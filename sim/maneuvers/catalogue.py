@@ -116,22 +116,13 @@ class ManeuverSettings(BaseModel):
         return "shorten it"
 
     def coarse_multiple(self) -> int:
-        """The longest step the schedule takes, in whole steps ``dt_s`` (1: uniform steps)."""
-        coarse = getattr(self, "coarse_dt_s", None)
-        return 1 if coarse is None else max(1, math.floor(coarse / self.dt_s + 1e-9))
-
-    def fine_windows(self) -> list[tuple[float, float]]:
-        """Time intervals [s] integrated at ``dt_s``: where the inputs change and the
-        response settles. Default: the whole run (uniform steps)."""
-        return [(0.0, math.inf)]
+        """The longest step the schedule takes, in whole steps ``dt_s`` (1 here: uniform
+        steps; :class:`ScheduledManeuver` has longer ones)."""
+        return 1
 
     def step_limit(self, t: np.ndarray) -> np.ndarray:
-        """Longest step allowed at times ``t`` [s], in whole steps ``dt_s``: 1 inside a
-        :meth:`fine_windows` interval, :meth:`coarse_multiple` outside."""
-        limit = np.full(t.shape, self.coarse_multiple(), dtype=np.int64)
-        for lo, hi in self.fine_windows():
-            limit[(t >= lo) & (t <= hi)] = 1
-        return limit
+        """Longest step allowed at times ``t`` [s], in whole steps ``dt_s``."""
+        return np.full(t.shape, self.coarse_multiple(), dtype=np.int64)
 
     def schedule(self, dt_scale: float = 1.0) -> np.ndarray:
         """Steps of one run in whole output steps ``dt = dt_s · dt_scale`` (ints summing to
@@ -189,6 +180,23 @@ class ScheduledManeuver(ManeuverSettings):
         SETTLE_S, ge=0, le=30,
         description="Time after the last steering change still integrated at dt_s [s]",
     )  # fmt: skip
+
+    def coarse_multiple(self) -> int:
+        if self.coarse_dt_s is None:
+            return 1
+        return max(1, math.floor(self.coarse_dt_s / self.dt_s + 1e-9))
+
+    def fine_windows(self) -> list[tuple[float, float]]:
+        """Time intervals [s] integrated at ``dt_s``: where the steering changes and the
+        response settles."""
+        raise NotImplementedError
+
+    def step_limit(self, t: np.ndarray) -> np.ndarray:
+        """1 inside a :meth:`fine_windows` interval, :meth:`coarse_multiple` outside."""
+        limit = super().step_limit(t)
+        for lo, hi in self.fine_windows():
+            limit[(t >= lo) & (t <= hi)] = 1
+        return limit
 
 
 class RampSteer(ManeuverSettings):

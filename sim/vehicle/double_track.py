@@ -285,8 +285,12 @@ def simulate(
                 f"steps: expected {(m - 1) // 2} whole multiples of dt = {dt:g} s matching the "
                 f"inputs' {m} step starts, middles and ends"
             )
+        if record_every != 1:
+            raise ValueError(
+                f"record_every: a step schedule records at every step end (got {record_every});"
+                " the signals come out on the grid t = k dt"
+            )
         half_steps = True
-        record_every = 1
     if half_steps and m % 2 == 0:
         raise ValueError(f"delta_h: half-step inputs need an odd length 2n+1, got {m}")
     if not (dt > 0 and record_every >= 1):

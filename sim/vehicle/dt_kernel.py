@@ -456,11 +456,6 @@ def _integrate_chunk(b0, b1, x0, delta_h, v_ref, a_brake, hs, every, veh, geo, t
     for j in range(nw):
         is52w[j] = is52[b0 + j // 4, j % 4]
     tin = np.empty((6, nw))
-    fx = np.empty(nw)
-    fy = np.empty(nw)
-    my = np.empty(nw)
-    mz = np.empty(nw)
-    kxk = np.empty(nw)
     tout = np.empty((5, nw))
     kin = np.empty((nb, 4, N_KIN))
     S = np.empty((nb, N_STATE))
@@ -492,8 +487,8 @@ def _integrate_chunk(b0, b1, x0, delta_h, v_ref, a_brake, hs, every, veh, geo, t
         j0 = 2 * k
         # f(x) at the step start
         _stage_rhs(S, FU, AUX, JAC, True, j0, b0, delta_h, v_ref, a_brake, veh, geo, toe_cs, pt,
-                   is52w, re, sig_a, sig_k, pres, kabs, abs_on, tin, fx, fy, my, mz, kxk, tout,
-                   kin, active, junk)  # fmt: skip
+                   is52w, re, sig_a, sig_k, pres, kabs, abs_on, tin, tout, kin, active,
+                   junk)  # fmt: skip
         if k % every == 0:
             row = k // every
             for lb in range(nb):
@@ -523,8 +518,8 @@ def _integrate_chunk(b0, b1, x0, delta_h, v_ref, a_brake, hs, every, veh, geo, t
             for j in range(N_STATE):
                 xa[j] = s[j] + da[j]
         _stage_rhs(XA, FA, AUX, JAC2, False, j0 + 1, b0, delta_h, v_ref, a_brake, veh, geo,
-                   toe_cs, pt, is52w, re, sig_a, sig_k, pres, kabs, abs_on, tin, fx, fy, my, mz,
-                   kxk, tout, kin, active, junk)  # fmt: skip
+                   toe_cs, pt, is52w, re, sig_a, sig_k, pres, kabs, abs_on, tin, tout, kin, active,
+                   junk)  # fmt: skip
         # stage b at t + h
         for lb in range(nb):
             if not active[lb]:
@@ -536,8 +531,8 @@ def _integrate_chunk(b0, b1, x0, delta_h, v_ref, a_brake, hs, every, veh, geo, t
             for j in range(N_STATE):
                 xa[j] = s[j] + db[j]
         _stage_rhs(XA, FB, AUX, JAC2, False, j0 + 2, b0, delta_h, v_ref, a_brake, veh, geo,
-                   toe_cs, pt, is52w, re, sig_a, sig_k, pres, kabs, abs_on, tin, fx, fy, my, mz,
-                   kxk, tout, kin, active, junk)  # fmt: skip
+                   toe_cs, pt, is52w, re, sig_a, sig_k, pres, kabs, abs_on, tin, tout, kin, active,
+                   junk)  # fmt: skip
         # x_{n+1}: Kutta's weights for the plain states, the exponential form for the blocks
         for lb in range(nb):
             if not active[lb]:
@@ -586,8 +581,8 @@ def _integrate_chunk(b0, b1, x0, delta_h, v_ref, a_brake, hs, every, veh, geo, t
 
 @njit(cache=True, fastmath=vm.FASTMATH, error_model="numpy")
 def _stage_rhs(X, F, AUX, JAC, keep_aux, j_in, b0, delta_h, v_ref, a_brake, veh, geo, toe_cs, pt,
-               is52w, re, sig_a, sig_k, pres, kabs, abs_on, tin, fx, fy, my, mz, kxk, tout, kin,
-               active, junk):  # fmt: skip
+               is52w, re, sig_a, sig_k, pres, kabs, abs_on, tin, tout, kin, active,
+               junk):  # fmt: skip
     """``F[lb] = f(X[lb])`` for every active individual of a chunk at input sample ``j_in``:
     the wheels' kinematics per individual, the tires all at once, then the forces."""
     nb = X.shape[0]
@@ -598,15 +593,8 @@ def _stage_rhs(X, F, AUX, JAC, keep_aux, j_in, b0, delta_h, v_ref, a_brake, veh,
             dh = delta_h[0, j_in] if single_dh else delta_h[b, j_in]
             _rhs_wheels(X[lb], F[lb], dh, veh, geo, toe_cs, sig_a[b], sig_k[b], pres[b], tin,
                         4 * lb, kin[lb])  # fmt: skip
-    _tires(pt, is52w, tin[0], tin[1], tin[2], tin[3], tin[4], tin[5], fx, fy, my, mz, kxk)
-    for j in range(fx.shape[0]):
-        tout[0, j], tout[1, j], tout[2, j], tout[3, j], tout[4, j] = (
-            fx[j],
-            fy[j],
-            my[j],
-            mz[j],
-            kxk[j],
-        )
+    _tires(pt, is52w, tin[0], tin[1], tin[2], tin[3], tin[4], tin[5], tout[0], tout[1], tout[2],
+           tout[3], tout[4])  # fmt: skip
     for lb in range(nb):
         if active[lb]:
             b = b0 + lb
