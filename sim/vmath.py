@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 from decimal import Decimal, getcontext
 
+import llvmlite.binding as llvm
 from llvmlite import ir
 from numba import njit, types
 from numba.core.compiler import CompilerBase, DefaultPassBuilder
@@ -38,6 +39,22 @@ from numba.extending import intrinsic
 #: in the scalar remainder of a loop, so an individual's result does not depend on where it
 #: sits in a batch (``tests/test_evaluate.py`` asserts this bit for bit).
 FASTMATH: set[str] = set()
+
+
+#: LLVM's loop vectoriser gives up on a loop that would need more than 8 run-time overlap
+#: checks (its ``-runtime-memory-check-threshold``). A loop over the lanes of a chunk of
+#: vehicles writes many rows of one 2-D array (``F[j, lane]`` for several states ``j``);
+#: rows of one array never overlap, but LLVM cannot prove it for a row length known only at
+#: run time, and checks them once per loop call (a few hundred comparisons, against a loop
+#: body of ~100 ns per lane). Set once, when this module is first imported, i.e. before any
+#: kernel that uses it compiles (ADR 0022).
+MEMORY_CHECK_THRESHOLD = 1000
+for _option in (
+    "runtime-memory-check-threshold",
+    "vectorize-memory-check-threshold",
+    "memory-check-merge-threshold",
+):
+    llvm.set_option("", f"-{_option}={MEMORY_CHECK_THRESHOLD}")
 
 
 class NoAliasCompiler(CompilerBase):

@@ -75,7 +75,7 @@ def roll_axis_arm(lf, lr, h, hrc_f, hrc_r):
     return h - (lr * hrc_f + lf * hrc_r) / (lf + lr)
 
 
-@njit(cache=True)
+@njit(cache=True, forceinline=True)
 def wheel_loads_with_roll(m, lf, lr, h, tf, tr, hrc_f, hrc_r, ax, ay, m_el_f, m_el_r):
     """Vertical loads ``(FL, FR, RL, RR)`` [N] with a roll degree of freedom.
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from sim.vehicle.dt_kernel import N_FUN, _block_functions
+from sim.vehicle.dt_kernel import N_FUN, block_functions
 
 
 def reference(m: np.ndarray) -> list[np.ndarray]:
@@ -46,8 +46,7 @@ CASES = {
 def test_block_functions_match_expm(name):
     m = np.array(CASES[name])
     out = np.empty((N_FUN, 4))
-    _block_functions(m[0, 0], m[0, 1], m[1, 0], m[1, 1], np.empty(N_FUN, dtype=np.complex128),
-                     np.empty(N_FUN), np.empty(N_FUN), out)  # fmt: skip
+    block_functions(m[0, 0], m[0, 1], m[1, 0], m[1, 1], out)
     for f, ref in enumerate(reference(m)):
         np.testing.assert_allclose(out[f].reshape(2, 2), ref, rtol=1e-8, atol=1e-10,
                                    err_msg=f"function {f}")  # fmt: skip
