@@ -34,6 +34,8 @@ from numba import njit, types
 from numba.core.compiler import CompilerBase, DefaultPassBuilder
 from numba.extending import intrinsic
 
+from sim import jit_cache  # noqa: F401  (before the first @njit: the cache folder)
+
 #: Compiler flags of every function here and of the loops that use them: none. Plain IEEE
 #: arithmetic (no fused multiply-add, no reassociation) gives the same bits in a SIMD lane and
 #: in the scalar remainder of a loop, so an individual's result does not depend on where it
@@ -134,6 +136,48 @@ def _truncate(x: Decimal, bits: int) -> Decimal:
     return Decimal(q) * (Decimal(2) ** (e - bits))
 
 
+def _chebyshev(n: int, lo: Decimal, hi: Decimal) -> list[Decimal]:
+    """Coefficients (ascending powers of z) of T_n((2z − lo − hi)/(hi − lo)), the Chebyshev
+    polynomial of the first kind shifted to [lo, hi] (recurrence T_{k+1} = 2x T_k − T_{k−1})."""
+    a = 2 / (hi - lo)
+    b = -(lo + hi) / (hi - lo)
+    t0, t1 = [Decimal(1)], [b, a]
+    if n == 0:
+        return t0
+    for _ in range(n - 1):
+        t2 = [Decimal(0)] * (len(t1) + 1)
+        for i, c in enumerate(t1):
+            t2[i] += 2 * b * c
+            t2[i + 1] += 2 * a * c
+        for i, c in enumerate(t0):
+            t2[i] -= c
+        t0, t1 = t1, t2
+    return t1
+
+
+def _economised(series: list[Decimal], lo: Decimal, hi: Decimal, budget: Decimal) -> tuple:
+    """A shorter polynomial within ``budget`` of the (truncated Taylor) ``series`` on [lo, hi].
+
+    Lanczos' economisation (Lanczos 1956, "Applied Analysis", ch. VII §8): the highest power
+    c_n z^n is replaced by its expansion c_n (T_n − lower powers)/t_n, with t_n the leading
+    coefficient of the shifted Chebyshev polynomial T_n, and the T_n term dropped; as |T_n| ≤ 1
+    on [lo, hi], that costs at most |c_n / t_n|. Repeated while the summed cost stays within
+    ``budget``. Exact decimal arithmetic (50 digits); returned highest power first, as doubles,
+    for :func:`_horner`.
+    """
+    c = list(series)
+    spent = Decimal(0)
+    while len(c) > 1:
+        n = len(c) - 1
+        t = _chebyshev(n, lo, hi)
+        f = c[n] / t[n]
+        if spent + abs(f) > budget:
+            break
+        c = [ci - f * ti for ci, ti in zip(c, t, strict=False)][:n]
+        spent += abs(f)
+    return tuple(float(x) for x in reversed(c))
+
+
 getcontext().prec = 60
 _PI = Decimal("3.14159265358979323846264338327950288419716939937510582097494459")
 _LN2 = Decimal(2).ln()
@@ -146,7 +190,40 @@ TAN_PI_8 = float(Decimal(2).sqrt() - 1)  #: tan(π/8) = √2 − 1
 SQRT2 = float(Decimal(2).sqrt())
 INV_PIO2 = float(2 / _PI)
 INV_LN2 = float(1 / _LN2)
+
+#: Polynomial coefficients (highest power first), economised from the Taylor series to 2⁻⁵⁷
+#: of the result on each reduced range (:func:`_economised`; the ranges are widened by 1e-6).
+_WIDEN = Decimal("1.000001")
+_H_ATAN = (Decimal(2).sqrt() - 1) ** 2 * _WIDEN  #: z = u² ≤ tan²(π/8)
+_H_EXP = _LN2 / 2 * _WIDEN  #: |r| ≤ ln2/2
+_H_TRIG = (_PI / 4) ** 2 * _WIDEN  #: z = r² ≤ (π/4)²
+_H_LOG = (3 - 2 * Decimal(2).sqrt()) ** 2 * _WIDEN  #: z = s² ≤ ((√2 − 1)/(√2 + 1))²
+_ULP = Decimal(2) ** -57
+#: atan u = u + u z Q(z): Q_k = (−1)^(k+1)/(2k+3); atan(u)/u ≥ 0.93 for |u| ≤ tan(π/8).
+ATAN_Q = _economised([Decimal((-1) ** (k + 1)) / (2 * k + 3) for k in range(30)], Decimal(0),
+                     _H_ATAN, _ULP * Decimal("0.93") / _H_ATAN)  # fmt: skip
+#: e^r = 1 + r + r² R(r): R_j = 1/(j+2)!; e^r ≥ 0.7 for |r| ≤ ln2/2.
+EXP_R = _economised([1 / Decimal(math.factorial(j + 2)) for j in range(25)], -_H_EXP, _H_EXP,
+                    _ULP * Decimal("0.7") / _H_EXP**2)  # fmt: skip
+#: sin r = r + r z S(z): S_j = (−1)^(j+1)/(2j+3)!; sin(r)/r ≥ 0.9 for |r| ≤ π/4.
+SIN_S = _economised([Decimal((-1) ** (j + 1)) / math.factorial(2 * j + 3) for j in range(15)],
+                    Decimal(0), _H_TRIG, _ULP * Decimal("0.9") / _H_TRIG)  # fmt: skip
+#: cos r = 1 − z C(z): C_j = (−1)^j/(2j+2)!; cos r ≥ 0.7 for |r| ≤ π/4.
+COS_C = _economised([Decimal((-1) ** j) / math.factorial(2 * j + 2) for j in range(15)],
+                    Decimal(0), _H_TRIG, _ULP * Decimal("0.7") / _H_TRIG)  # fmt: skip
+#: ln m = 2s + 2s z L(z): L_j = 1/(2j+3) (atanh series), relative to 2s.
+LOG_L = _economised([1 / Decimal(2 * j + 3) for j in range(20)], Decimal(0), _H_LOG,
+                    _ULP / _H_LOG)  # fmt: skip
 getcontext().prec = 28
+
+
+@njit(cache=True, forceinline=True, fastmath=FASTMATH, error_model="numpy")
+def _horner(c, z: float) -> float:
+    """Σ c[i] z^(n−1−i) for a tuple ``c`` of n coefficients, highest power first (Horner)."""
+    p = c[0]
+    for i in range(1, len(c)):
+        p = p * z + c[i]
+    return p
 
 
 @njit(cache=True, forceinline=True, fastmath=FASTMATH, error_model="numpy")
@@ -154,8 +231,8 @@ def atan(x: float) -> float:
     """Arc tangent [rad], |error| ≤ 4e-16 relative.
 
     Reduction: |x| > 1 → π/2 − atan(1/|x|); t > tan(π/8) → π/4 + atan((t − 1)/(t + 1)); then
-    |u| ≤ tan(π/8) and atan u = Σ_{k=0}^{21} (−1)^k u^{2k+1}/(2k+1) (the next term is
-    < 0.4143^45/45 ≈ 1.5e-19 · u).
+    |u| ≤ tan(π/8) and atan u = u + u z Q(z), z = u², with Q the Taylor series economised to
+    2⁻⁵⁷ of the result (:data:`ATAN_Q`, 11 terms instead of 21).
     """
     a = abs(x)
     big = a > 1.0
@@ -163,27 +240,7 @@ def atan(x: float) -> float:
     mid = t > TAN_PI_8
     u = (t - 1.0) / (t + 1.0) if mid else t
     z = u * u
-    p = -1.0 / 43.0
-    p = p * z + 1.0 / 41.0
-    p = p * z - 1.0 / 39.0
-    p = p * z + 1.0 / 37.0
-    p = p * z - 1.0 / 35.0
-    p = p * z + 1.0 / 33.0
-    p = p * z - 1.0 / 31.0
-    p = p * z + 1.0 / 29.0
-    p = p * z - 1.0 / 27.0
-    p = p * z + 1.0 / 25.0
-    p = p * z - 1.0 / 23.0
-    p = p * z + 1.0 / 21.0
-    p = p * z - 1.0 / 19.0
-    p = p * z + 1.0 / 17.0
-    p = p * z - 1.0 / 15.0
-    p = p * z + 1.0 / 13.0
-    p = p * z - 1.0 / 11.0
-    p = p * z + 1.0 / 9.0
-    p = p * z - 1.0 / 7.0
-    p = p * z + 1.0 / 5.0
-    p = p * z - 1.0 / 3.0
+    p = _horner(ATAN_Q, z)
     r = u + u * z * p
     if mid:
         r = r + PIO4
@@ -197,34 +254,17 @@ def sincos(x: float) -> tuple[float, float]:
     """``(sin x, cos x)``, |error| ≤ 4e-16 relative for |x| < 1e5 (absolute 2e-16·|x| above).
 
     Reduction: k = round(2x/π), r = x − k π/2 in three exact parts (|r| ≤ π/4); then
-    sin r = Σ_{j=0}^{9} (−1)^j r^{2j+1}/(2j+1)!, cos r = Σ_{j=0}^{9} (−1)^j r^{2j}/(2j)!, and
-    the quadrant k mod 4 picks ± sin r or ± cos r.
+    sin r = r + r z S(z), cos r = 1 − z C(z) (z = r²) with S, C the Taylor series economised
+    to 2⁻⁵⁷ (:data:`SIN_S`, :data:`COS_C`, 7 terms each instead of 9), and the quadrant k mod 4
+    picks ± sin r or ± cos r.
     """
     k = float(int(x * INV_PIO2 + (0.5 if x >= 0.0 else -0.5)))
     r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3
     if not abs(x) < math.inf:  # ±inf (and NaN): NaN
         r = math.nan
     z = r * r
-    s = -1.0 / 121645100408832000.0  # -1/19!
-    s = s * z + 1.0 / 355687428096000.0
-    s = s * z - 1.0 / 1307674368000.0
-    s = s * z + 1.0 / 6227020800.0
-    s = s * z - 1.0 / 39916800.0
-    s = s * z + 1.0 / 362880.0
-    s = s * z - 1.0 / 5040.0
-    s = s * z + 1.0 / 120.0
-    s = s * z - 1.0 / 6.0
-    s = r + r * z * s
-    c = 1.0 / 6402373705728000.0  # 1/18!
-    c = c * z - 1.0 / 20922789888000.0
-    c = c * z + 1.0 / 87178291200.0
-    c = c * z - 1.0 / 479001600.0
-    c = c * z + 1.0 / 3628800.0
-    c = c * z - 1.0 / 40320.0
-    c = c * z + 1.0 / 720.0
-    c = c * z - 1.0 / 24.0
-    c = c * z + 0.5
-    c = 1.0 - z * c
+    s = r + r * z * _horner(SIN_S, z)
+    c = 1.0 - z * _horner(COS_C, z)
     q = int(k) & 3  # k mod 4, also for negative k (two's complement)
     # quadrants 0..3: sin = s, c, -s, -c and cos = c, -s, -c, s (selects, not a switch, so
     # that loops over this function vectorise)
@@ -268,8 +308,9 @@ def exp(x: float) -> float:
     """Exponential, |error| ≤ 4e-16 relative.
 
     Reduction: k = round(x/ln 2), r = x − k ln 2 in three exact parts (|r| ≤ ln2/2); then
-    e^r = Σ_{j=0}^{14} r^j/j! (next term < 0.347^15/15! ≈ 1.0e-19) and e^x = e^r 2^{k1} 2^{k2}
-    with k = k1 + k2 (two factors, so that over- and underflow come out as in C).
+    e^r = 1 + r + r² R(r) with R the Taylor series economised to 2⁻⁵⁷ (:data:`EXP_R`, 11
+    terms instead of 13) and e^x = e^r 2^{k1} 2^{k2} with k = k1 + k2 (two factors, so that
+    over- and underflow come out as in C).
     """
     if x > 800.0:
         x = 800.0
@@ -277,21 +318,7 @@ def exp(x: float) -> float:
         x = -800.0
     kf = float(int(x * INV_LN2 + (0.5 if x >= 0.0 else -0.5)))
     r = ((x - kf * LN2_1) - kf * LN2_2) - kf * LN2_3
-    p = 1.0 / 87178291200.0  # 1/14!
-    p = p * r + 1.0 / 6227020800.0
-    p = p * r + 1.0 / 479001600.0
-    p = p * r + 1.0 / 39916800.0
-    p = p * r + 1.0 / 3628800.0
-    p = p * r + 1.0 / 362880.0
-    p = p * r + 1.0 / 40320.0
-    p = p * r + 1.0 / 5040.0
-    p = p * r + 1.0 / 720.0
-    p = p * r + 1.0 / 120.0
-    p = p * r + 1.0 / 24.0
-    p = p * r + 1.0 / 6.0
-    p = p * r + 0.5
-    p = p * r + 1.0
-    p = p * r + 1.0
+    p = 1.0 + (r + (r * r) * _horner(EXP_R, r))
     k = int(kf)
     k1 = k >> 1
     return p * _pow2(k1) * _pow2(k - k1)
@@ -302,8 +329,8 @@ def log(x: float) -> float:
     """Natural logarithm, |error| ≤ 4e-16 relative (away from x = 1: absolute 1e-16 there).
 
     Reduction: x = m 2^e from the bits (subnormals scaled by 2^54 first), m ∈ [√2/2, √2);
-    ln m = 2 atanh s = 2 Σ_{j=0}^{12} s^{2j+1}/(2j+1) with s = (m − 1)/(m + 1), |s| ≤ 0.1716
-    (next term < 0.1716^27/27 ≈ 8e-23); ln x = e ln 2 + ln m.
+    ln m = 2 atanh s = 2s + 2s z L(z) with s = (m − 1)/(m + 1), |s| ≤ 0.1716, z = s², L the
+    atanh series economised to 2⁻⁵⁷ (:data:`LOG_L`); ln x = e ln 2 + ln m.
     """
     tiny = x < 2.2250738585072014e-308
     xs = x * 18014398509481984.0 if tiny else x  # 2^54
@@ -315,18 +342,7 @@ def log(x: float) -> float:
         e = e + 1
     s = (m - 1.0) / (m + 1.0)
     z = s * s
-    p = 1.0 / 25.0
-    p = p * z + 1.0 / 23.0
-    p = p * z + 1.0 / 21.0
-    p = p * z + 1.0 / 19.0
-    p = p * z + 1.0 / 17.0
-    p = p * z + 1.0 / 15.0
-    p = p * z + 1.0 / 13.0
-    p = p * z + 1.0 / 11.0
-    p = p * z + 1.0 / 9.0
-    p = p * z + 1.0 / 7.0
-    p = p * z + 1.0 / 5.0
-    p = p * z + 1.0 / 3.0
+    p = _horner(LOG_L, z)
     lm = 2.0 * s + 2.0 * s * z * p
     ef = float(e)
     out = ef * LN2_1 + (ef * LN2_2 + (ef * LN2_3 + lm))

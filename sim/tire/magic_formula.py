@@ -233,11 +233,10 @@ def evaluate(
     shape, arrays = _broadcast_inputs(b, arrays)
     flat = [np.ascontiguousarray(np.broadcast_to(a, shape)).reshape(-1) for a in arrays]
     n = flat[0].shape[0]
-    tire = np.repeat(np.arange(b, dtype=np.int64), n // b)
-    res = np.empty((n, N_OUT))
+    res = np.empty((N_OUT, n))
     flags = np.empty(n, dtype=np.int64)
-    mf_batch(pm, tire, *flat, params.version == "5.2", limits, res, flags)
-    cols = res.T.reshape((N_OUT, *shape))
+    mf_batch(pm, n // b, *flat, params.version == "5.2", limits, res, flags)
+    cols = res.reshape((N_OUT, *shape))
     out = MFOutputs(
         Fx=cols[0], Fy=cols[1], Fz=np.maximum(flat[0], 0.0).reshape(shape),
         Mx=cols[2], My=cols[3], Mz=cols[4], Kya=cols[5], Kxk=cols[6],

@@ -20,6 +20,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from sim import jit_cache  # noqa: F401  (before the first @njit: the cache folder)
 from sim import vmath as vm
 from sim.tire import mf_index as ix
 
@@ -411,21 +412,77 @@ def mf_eval(p, c, Fz_in, kappa_in, alpha_in, gamma_in, Vx, P_in, is52, limits, m
             flags)  # fmt: skip
 
 
-@njit(cache=True, parallel=True, fastmath=vm.FASTMATH, error_model="numpy")
-def mf_batch(pm, tire, Fz, kappa, alpha, gamma, Vx, P, is52, limits, out, flags):
-    """Evaluate ``n`` points; point ``j`` uses parameter row ``pm[tire[j]]``.
+#: Points per tire from which :func:`mf_batch` evaluates each tire's points as one loop with
+#: that tire's coefficients held in registers; fewer, and blocks of points get their
+#: coefficient columns copied next to each other (a loop of gathers does not vectorise).
+UNIFORM_RUN = 16
+#: Points per block of the copying path (per thread; 164 × 64 coefficients = 84 kB).
+BLOCK = 64
 
-    ``pm``: (B, n_params); the inputs are flat float64 arrays of length ``n``; ``out`` is
-    (n, N_OUT); ``flags`` is int64 (n,). Points are spread over numba's threads
-    (``NUMBA_NUM_THREADS``; set it to 1 in worker processes that already use every core),
-    and each thread's loop is vectorised.
+_LOOP = dict(cache=True, fastmath=vm.FASTMATH, error_model="numpy",
+             pipeline_class=vm.NoAliasCompiler)  # fmt: skip
+
+
+@njit(**_LOOP)
+def _points_of_one_tire(pt, c, j0, j1, Fz, kappa, alpha, gamma, Vx, P, is52, limits, o0, o1, o2,
+                        o3, o4, o5, o6, o7, o8, o9, o10, o11, o12, o13, o14, o15,
+                        flags):  # fmt: skip
+    """Points ``j0 .. j1 - 1``, all of tire ``c`` (column of ``pt``): one vectorised loop.
+
+    ``o0 .. o15``: the output rows (:data:`OUTPUT_COLUMNS`), separate arrays — rows of one 2-D
+    array written in the same loop keep LLVM from vectorising it.
+    """
+    for j in range(j0, j1):
+        r = mf_eval(pt, c, Fz[j], kappa[j], alpha[j], gamma[j], Vx[j], P[j], is52, limits, True)
+        o0[j], o1[j], o2[j], o3[j], o4[j], o5[j], o6[j], o7[j] = r[:8]
+        o8[j], o9[j], o10[j], o11[j], o12[j], o13[j], o14[j], o15[j] = r[8:16]
+        flags[j] = r[16]
+
+
+@njit(**_LOOP)
+def _points_of_columns(cols, j0, j1, Fz, kappa, alpha, gamma, Vx, P, is52, limits, o0, o1, o2,
+                       o3, o4, o5, o6, o7, o8, o9, o10, o11, o12, o13, o14, o15,
+                       flags):  # fmt: skip
+    """Points ``j0 .. j1 - 1``; point ``j`` uses column ``j - j0`` of ``cols``: one vectorised
+    loop (outputs as in :func:`_points_of_one_tire`)."""
+    for j in range(j0, j1):
+        r = mf_eval(cols, j - j0, Fz[j], kappa[j], alpha[j], gamma[j], Vx[j], P[j], is52, limits,
+                    True)  # fmt: skip
+        o0[j], o1[j], o2[j], o3[j], o4[j], o5[j], o6[j], o7[j] = r[:8]
+        o8[j], o9[j], o10[j], o11[j], o12[j], o13[j], o14[j], o15[j] = r[8:16]
+        flags[j] = r[16]
+
+
+@njit(cache=True, parallel=True, fastmath=vm.FASTMATH, error_model="numpy")
+def mf_batch(pm, per_tire, Fz, kappa, alpha, gamma, Vx, P, is52, limits, out, flags):
+    """Evaluate ``n`` points; point ``j`` uses parameter row ``pm[j // per_tire]``.
+
+    ``pm``: (B, n_params); the inputs are flat float64 arrays of length ``n = B per_tire``
+    (each tire's points one after the other); ``out`` is (N_OUT, n), one row per output;
+    ``flags`` is int64 (n,). Work is spread over numba's threads (``NUMBA_NUM_THREADS``; set
+    it to 1 in worker processes that already use every core), and each thread's loop is
+    vectorised: per tire when it has at least :data:`UNIFORM_RUN` points, else per block of
+    :data:`BLOCK` points with their coefficient columns copied side by side.
     """
     pt = np.ascontiguousarray(pm.T)
-    for j in prange(Fz.shape[0]):
-        r = mf_eval(pt, tire[j], Fz[j], kappa[j], alpha[j], gamma[j], Vx[j], P[j], is52, limits,
-                    True)  # fmt: skip
-        out[j, 0], out[j, 1], out[j, 2], out[j, 3] = r[0], r[1], r[2], r[3]
-        out[j, 4], out[j, 5], out[j, 6], out[j, 7] = r[4], r[5], r[6], r[7]
-        out[j, 8], out[j, 9], out[j, 10], out[j, 11] = r[8], r[9], r[10], r[11]
-        out[j, 12], out[j, 13], out[j, 14], out[j, 15] = r[12], r[13], r[14], r[15]
-        flags[j] = r[16]
+    n = Fz.shape[0]
+    if per_tire >= UNIFORM_RUN:
+        for c in prange(n // per_tire):
+            _points_of_one_tire(pt, c, c * per_tire, (c + 1) * per_tire, Fz, kappa, alpha, gamma,
+                                Vx, P, is52, limits, out[0], out[1], out[2], out[3], out[4],
+                                out[5], out[6], out[7], out[8], out[9], out[10], out[11],
+                                out[12], out[13], out[14], out[15], flags)  # fmt: skip
+        return
+    n_par = pt.shape[0]
+    for blk in prange((n + BLOCK - 1) // BLOCK):
+        j0 = blk * BLOCK
+        j1 = min(n, j0 + BLOCK)
+        cols = np.empty((n_par, j1 - j0))
+        for j in range(j0, j1):
+            c = j // per_tire
+            for k in range(n_par):
+                cols[k, j - j0] = pt[k, c]
+        _points_of_columns(cols, j0, j1, Fz, kappa, alpha, gamma, Vx, P, is52, limits, out[0],
+                           out[1], out[2], out[3], out[4], out[5], out[6], out[7], out[8],
+                           out[9], out[10], out[11], out[12], out[13], out[14], out[15],
+                           flags)  # fmt: skip

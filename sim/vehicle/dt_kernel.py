@@ -32,6 +32,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from sim import jit_cache  # noqa: F401  (before the first @njit: the cache folder)
 from sim import vmath as vm
 from sim.tire.mf_kernel import mf_eval
 from sim.vehicle.load_transfer import wheel_loads_with_roll
