@@ -34,7 +34,7 @@ from numba import njit, types
 from numba.core.compiler import CompilerBase, DefaultPassBuilder
 from numba.extending import intrinsic
 
-from sim import jit_cache  # noqa: F401  (before the first @njit: the cache folder)
+from sim import jit_runtime  # noqa: F401  (before the first @njit: the cache folder)
 
 #: Compiler flags of every function here and of the loops that use them: none. Plain IEEE
 #: arithmetic (no fused multiply-add, no reassociation) gives the same bits in a SIMD lane and

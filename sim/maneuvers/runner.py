@@ -177,7 +177,11 @@ def run_maneuvers(
         reasons = [
             r if o else f"not run: {w}" for r, o, w in zip(run.reasons, ok, why, strict=True)
         ]
-        signals = {k: np.where(ok[:, None], v, np.nan) for k, v in run.signals.items()}
+        signals = (
+            run.signals
+            if ok.all()  # nothing to blank (a copy of every signal costs)
+            else {k: np.where(ok[:, None], v, np.nan) for k, v in run.signals.items()}
+        )
         meta = dict(run.meta)
         meta["delta_h_amplitude"] = amp
         runs[m.name] = ManeuverRun(m.name, run.t, signals, status, reasons, vehicle,

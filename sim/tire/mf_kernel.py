@@ -20,7 +20,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from sim import jit_cache  # noqa: F401  (before the first @njit: the cache folder)
+from sim import jit_runtime  # noqa: F401  (before the first @njit: the cache folder)
 from sim import vmath as vm
 from sim.tire import mf_index as ix
 
@@ -416,6 +416,8 @@ def mf_eval(p, c, Fz_in, kappa_in, alpha_in, gamma_in, Vx, P_in, is52, limits, m
 #: that tire's coefficients held in registers; fewer, and blocks of points get their
 #: coefficient columns copied next to each other (a loop of gathers does not vectorise).
 UNIFORM_RUN = 16
+#: Most points of one tire in one loop (a tire with more is split, so that threads share it).
+RUN_PART = 1024
 #: Points per block of the copying path (per thread; 164 × 64 coefficients = 84 kB).
 BLOCK = 64
 
@@ -461,14 +463,19 @@ def mf_batch(pm, per_tire, Fz, kappa, alpha, gamma, Vx, P, is52, limits, out, fl
     (each tire's points one after the other); ``out`` is (N_OUT, n), one row per output;
     ``flags`` is int64 (n,). Work is spread over numba's threads (``NUMBA_NUM_THREADS``; set
     it to 1 in worker processes that already use every core), and each thread's loop is
-    vectorised: per tire when it has at least :data:`UNIFORM_RUN` points, else per block of
-    :data:`BLOCK` points with their coefficient columns copied side by side.
+    vectorised: per tire (in parts of at most :data:`RUN_PART` points) when it has at least
+    :data:`UNIFORM_RUN` points, else per block of :data:`BLOCK` points with their coefficient
+    columns copied side by side.
     """
     pt = np.ascontiguousarray(pm.T)
     n = Fz.shape[0]
     if per_tire >= UNIFORM_RUN:
-        for c in prange(n // per_tire):
-            _points_of_one_tire(pt, c, c * per_tire, (c + 1) * per_tire, Fz, kappa, alpha, gamma,
+        parts = (per_tire + RUN_PART - 1) // RUN_PART  # so that one tire's points fill threads
+        for item in prange(n // per_tire * parts):
+            c = item // parts
+            j0 = c * per_tire + (item % parts) * RUN_PART
+            j1 = min(j0 + RUN_PART, (c + 1) * per_tire)
+            _points_of_one_tire(pt, c, j0, j1, Fz, kappa, alpha, gamma,
                                 Vx, P, is52, limits, out[0], out[1], out[2], out[3], out[4],
                                 out[5], out[6], out[7], out[8], out[9], out[10], out[11],
                                 out[12], out[13], out[14], out[15], flags)  # fmt: skip

@@ -32,7 +32,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from sim import jit_cache  # noqa: F401  (before the first @njit: the cache folder)
+from sim import jit_runtime  # noqa: F401  (before the first @njit: the cache folder)
 from sim import vmath as vm
 from sim.tire.mf_kernel import mf_eval
 from sim.vehicle.load_transfer import wheel_loads_with_roll
@@ -558,7 +558,8 @@ def integrate(x0, delta_h, v_ref, a_brake, hs, every, veh, geo, pm, re, sig_a, s
               end_step, n_chunks):  # fmt: skip
     """Exponential RK time loop (ETD3RK) over ``B`` independent individuals.
 
-    The batch is cut into one chunk per thread (``prange`` over chunks); each chunk runs
+    The batch is cut into one chunk per thread (``prange`` over chunks; chunk boundaries at
+    whole SIMD vectors, :func:`_chunk_start`); each chunk runs
     :func:`_integrate_chunk`, which advances all its individuals together, step by step, each
     part of a stage one loop over the chunk's vehicles (lanes) that compiles to SIMD code.
 
@@ -589,16 +590,29 @@ def integrate(x0, delta_h, v_ref, a_brake, hs, every, veh, geo, pm, re, sig_a, s
     last integrated step. ``n_chunks``: how many chunks (threads) to cut the batch into.
     """
     b_count = x0.shape[0]
-    n_chunks = max(1, min(b_count, n_chunks))
+    n_chunks = max(1, min((b_count + LANE_PAD - 1) // LANE_PAD, n_chunks))
     toe_cs = np.empty((2, 4))
     for i in range(4):
         toe_cs[0, i], toe_cs[1, i] = math.cos(geo[2, i]), math.sin(geo[2, i])
     for ch in prange(n_chunks):
-        b0 = ch * b_count // n_chunks
-        b1 = (ch + 1) * b_count // n_chunks
+        b0 = _chunk_start(ch, b_count, n_chunks)
+        b1 = _chunk_start(ch + 1, b_count, n_chunks)
+        if b1 <= b0:
+            continue
         _integrate_chunk(b0, b1, x0, delta_h, v_ref, a_brake, hs, every, veh, geo, toe_cs, pm, re,
                          sig_a, sig_k, pres, is52, kabs, abs_on, stop_speed, end_ay_above,
                          end_ay_drop, record, signals, status, end_step)  # fmt: skip
+
+
+@njit(**_JIT)
+def _chunk_start(ch, b_count, n_chunks):
+    """First individual of chunk ``ch``: the even split rounded to whole SIMD vectors
+    (:data:`LANE_PAD`), so that no chunk but the last computes padding lanes; ``b_count`` for
+    ``ch = n_chunks``."""
+    if ch >= n_chunks:
+        return b_count
+    even = ch * b_count // n_chunks
+    return min(b_count, (even + LANE_PAD // 2) // LANE_PAD * LANE_PAD)
 
 
 @njit(**_JIT)

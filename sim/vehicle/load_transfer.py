@@ -27,7 +27,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from sim import jit_cache  # noqa: F401  (before the first @njit: the cache folder)
+from sim import jit_runtime  # noqa: F401  (before the first @njit: the cache folder)
 from sim.vehicle.parameters import G
 
 

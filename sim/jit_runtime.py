@@ -1,4 +1,6 @@
-"""Where numba caches the compiled kernels: a folder per version of ``sim``'s sources.
+"""numba's run-time settings for the numerical core: the cache folder, and idle threads sleep.
+
+**Cache folder: one per version of ``sim``'s sources.**
 
 numba's on-disk cache (``@njit(cache=True)``) keys an entry by the source file of the function
 itself (its modification time and size), not by the functions it calls or inlines. A change in
@@ -12,7 +14,15 @@ The folder is ``<base>/sim-<key>`` with ``<base>`` = ``NUMBA_CACHE_DIR`` if set 
 cold-start test point it at an empty folder), else numba's own default place, ``sim/__pycache__``,
 or ``$XDG_CACHE_HOME/tireopt/numba`` (``~/.cache/...``) when that is not writable. Every module
 that compiles with ``cache=True`` imports this one before its first ``@njit``; that binding is
-made when a function is decorated (``tests/test_jit_cache.py`` checks the imports).
+made when a function is decorated (``tests/test_jit_runtime.py`` checks the imports).
+
+**Idle threads sleep** (``OMP_WAIT_POLICY=PASSIVE`` unless the environment sets it): numba's
+OpenMP threading layer otherwise lets a thread that has finished its chunk spin at full speed
+until the other chunks end, and again between parallel regions while Python works; in a
+worker or the service that CPU belongs to the other processes. Waking a sleeping thread costs
+a few tens of µs per parallel region (one per simulation). Measured
+(``benchmarks/bench_sim.py``'s integration-step cost, 2 threads): 2.22 → 2.13 µs of CPU per
+vehicle and step. Set before numba starts its thread pool (at the first parallel call).
 """
 
 from __future__ import annotations
@@ -58,6 +68,7 @@ def cache_folder(key: str | None = None) -> Path | None:
     return None
 
 
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 CACHE_FOLDER = cache_folder()
 if CACHE_FOLDER is not None:
     numba_config.CACHE_DIR = str(CACHE_FOLDER)
