@@ -102,6 +102,9 @@ def _solve_pure(
         f"{keys['offset']}={fmt(offset[i])} exceeds the {what} peak force"))  # fmt: skip
     SH = (offset - SV0) / K0
     C = b = Ep = En = np.full(np.shape(K0), np.nan)
+    # each row keeps its shape from the iteration it settled in, so that its result does not
+    # depend on the other rows of the batch (they would otherwise keep iterating it)
+    done = np.zeros(np.shape(K0), dtype=bool)
     for _ in range(40):
         xp, xn = a_pos + SH, a_neg - SH
         if x_lim is None:
@@ -109,13 +112,18 @@ def _solve_pure(
         else:
             xl = lim_side * x_lim + SH * lim_side
         xm_l = xp if lim_side > 0 else xn
-        C, b, _e, okc = shape_from_limit(kabs, d0, xm_l, xl, g_lim * d0, eps=EPS, c_ref=c_ref)
-        Ep = curvature_from_peak(b, C, xp)
-        En = curvature_from_peak(b, C, xn)
-        SH_new = inverse_rising_branch(v0 * d0, b, C, d0, Ep, En)
+        C_i, b_i, _e, _okc = shape_from_limit(kabs, d0, xm_l, xl, g_lim * d0, eps=EPS,
+                                              c_ref=c_ref)  # fmt: skip
+        Ep_i = curvature_from_peak(b_i, C_i, xp)
+        En_i = curvature_from_peak(b_i, C_i, xn)
+        SH_new = inverse_rising_branch(v0 * d0, b_i, C_i, d0, Ep_i, En_i)
         step = np.abs(SH_new - SH)
-        SH = np.where(np.isfinite(SH_new), SH_new, SH)
-        if not np.any(step > 1e-17 + 1e-15 * np.abs(SH)):
+        C, b = np.where(done, C, C_i), np.where(done, b, b_i)
+        Ep, En = np.where(done, Ep, Ep_i), np.where(done, En, En_i)
+        SH_next = np.where(done | ~np.isfinite(SH_new), SH, SH_new)
+        done = done | ~(step > 1e-17 + 1e-15 * np.abs(SH_next))
+        SH = SH_next
+        if done.all():
             break
     xp, xn = a_pos + SH, a_neg - SH
     okc = np.isfinite(C) & (xp > 0) & (xn > 0)
