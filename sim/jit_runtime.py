@@ -29,6 +29,8 @@ from __future__ import annotations
 
 import hashlib
 import os
+import shutil
+import time
 from pathlib import Path
 
 import numba.core.config as numba_config
@@ -55,15 +57,36 @@ def _writable(folder: Path) -> bool:
     return os.access(folder, os.W_OK)
 
 
+#: A cache folder of other sources is removed once unused for this long [s] (≈ 15 MB each).
+STALE_AFTER_S = 86_400.0
+
+
+def _prune(base: Path, keep: Path) -> None:
+    """Remove the ``sim-*`` folders of other source versions not touched for a day."""
+    now = time.time()
+    for old in base.glob("sim-*"):
+        try:
+            if old != keep and old.is_dir() and now - old.stat().st_mtime > STALE_AFTER_S:
+                shutil.rmtree(old, ignore_errors=True)
+        except OSError:
+            continue
+
+
 def cache_folder(key: str | None = None) -> Path | None:
-    """The cache folder for this version of the sources, or ``None`` if none is writable."""
+    """The cache folder for this version of the sources, or ``None`` if none is writable.
+
+    Creating it (the first run of a new version) removes other versions' folders unused for
+    :data:`STALE_AFTER_S`."""
     key = key or source_key()
     user = os.environ.get("NUMBA_CACHE_DIR")
     xdg = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "tireopt" / "numba"
     bases = [Path(user)] if user else [SIM_ROOT / "__pycache__", xdg]
     for base in bases:
         folder = base / f"sim-{key}"
+        new = not folder.exists()
         if _writable(folder):
+            if new:
+                _prune(base, folder)
             return folder
     return None
 

@@ -11,6 +11,7 @@ import os
 import re
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numba.core.config as numba_config
@@ -64,6 +65,20 @@ def test_a_user_cache_dir_is_the_base(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], cwd=REPO, env=env, capture_output=True,
                          text=True, check=True)  # fmt: skip
     assert Path(out.stdout.strip()).parent == tmp_path
+
+
+def test_a_new_version_removes_folders_unused_for_a_day(tmp_path, monkeypatch):
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    old, recent = tmp_path / "sim-0000000000000001", tmp_path / "sim-0000000000000002"
+    other = tmp_path / "unrelated"
+    for folder in (old, recent, other):
+        folder.mkdir()
+    day_ago = time.time() - jit_runtime.STALE_AFTER_S - 60
+    os.utime(old, (day_ago, day_ago))
+    os.utime(other, (day_ago, day_ago))
+    folder = jit_runtime.cache_folder("00000000000000ff")
+    assert folder == tmp_path / "sim-00000000000000ff" and folder.is_dir()
+    assert not old.exists() and recent.exists() and other.exists()
 
 
 def test_every_caching_module_binds_the_folder_before_it_compiles():
