@@ -471,7 +471,9 @@ def _phi_terms(wm, i, f, ln, x0, x1, z0, z1, l00, l01, l10, l11):
 def _stage(stage, n, s, fu, fa, fb, da, db, res, wm, am, fm, jac, h):
     """ETD3RK stage on the stiff blocks of lanes ``0 .. n-1`` (see :func:`integrate`).
 
-    ``stage`` 0 writes Δa, 1 writes Δb, 2 writes x_{n+1} into ``res`` at the block states:
+    ``stage`` 0 writes Δa (reads ``fu``), 1 writes Δb (reads ``fu``, ``fa``, ``da``), 2 writes
+    x_{n+1} (reads everything) into ``res`` at the block states; ``res`` must not be any input
+    (compiled noalias):
     the (ω_i, κ'_i) pairs with their functions ``wm`` and L from ``jac``, the α'_i with ``am``
     and L = J_AA, the two load-transfer filters with ``fm`` and L = -1/LOAD_LAG. In stage 2,
     ``c_x = φ1 - 3 φ2 + 4 φ3``, ``c_a = 4 φ2 - 8 φ3``, ``c_b = 4 φ3 - φ2``.
@@ -743,14 +745,15 @@ def _integrate_chunk(b0, b1, x0, delta_h, v_ref, a_brake, hs, every, veh, geo, t
         _block_functions(m, JAC, WM, AM, h)
         # stage a at t + h/2
         _scale(m, DA, 0.5 * h, FU)
-        _stage(0, m, S, FU, FA, FB, DA, DB, DA, WM, AM, FM, JAC, h)
+        # (the stage's unused inputs get other arrays than its output: it is compiled noalias)
+        _stage(0, m, S, FU, FA, FB, DB, DB, DA, WM, AM, FM, JAC, h)
         _add(m, XA, S, DA)
         _stage_rhs(m, XA, FA, AUX, JAC2, j0 + 1, lanes, single_dh, delta_h, v_ref, a_brake, veh,
                    geo, toe_cs, PT, IS52, RE, SA, SK, PR, KA, abs_on, TIN, TOUT, KIN,
                    DH, SUMS)  # fmt: skip
         # stage b at t + h
         _twice_less(m, DB, h, FA, FU)
-        _stage(1, m, S, FU, FA, FB, DA, DB, DB, WM, AM, FM, JAC, h)
+        _stage(1, m, S, FU, FA, FB, DA, DA, DB, WM, AM, FM, JAC, h)
         _add(m, XA, S, DB)
         _stage_rhs(m, XA, FB, AUX, JAC2, j0 + 2, lanes, single_dh, delta_h, v_ref, a_brake, veh,
                    geo, toe_cs, PT, IS52, RE, SA, SK, PR, KA, abs_on, TIN, TOUT, KIN,
