@@ -73,6 +73,12 @@ class NoAliasCompiler(CompilerBase):
         return [DefaultPassBuilder.define_nopython_pipeline(self.state)]
 
 
+#: Compiler options of the kernels that use these functions (``@njit(**KERNEL)``), and of
+#: their loops over distinct arrays (``@njit(**LOOP)``: :class:`NoAliasCompiler`).
+KERNEL = dict(cache=True, fastmath=FASTMATH, error_model="numpy")
+LOOP = dict(KERNEL, pipeline_class=NoAliasCompiler)
+
+
 @intrinsic
 def _f64_from_i64(typingctx, bits):
     """The double whose IEEE 754 bit pattern is the int64 ``bits``."""
@@ -247,6 +253,16 @@ def atan(x: float) -> float:
     if big:
         r = PIO2 - r
     return -r if x < 0.0 else r
+
+
+@njit(cache=True, forceinline=True, fastmath=FASTMATH, error_model="numpy")
+def atan2(y: float, x: float) -> float:
+    """Four-quadrant arc tangent of ``y / x`` [rad] in (−π, π] (C99 ``atan2`` for finite
+    arguments, not both zero: then 0)."""
+    a = atan(y / x) if x != 0.0 else (PIO2 if y > 0.0 else (-PIO2 if y < 0.0 else 0.0))
+    if x < 0.0:
+        a = a + PI if y >= 0.0 else a - PI
+    return a
 
 
 @njit(cache=True, forceinline=True, fastmath=FASTMATH, error_model="numpy")

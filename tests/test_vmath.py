@@ -55,7 +55,7 @@ def _loop2(f):
 
 _loop_atan, _loop_sin, _loop_cos = _loop1(vmath.atan), _loop1(vmath.sin), _loop1(vmath.cos)
 _loop_tan, _loop_exp, _loop_log = _loop1(vmath.tan), _loop1(vmath.exp), _loop1(vmath.log)
-_loop_pow = _loop2(vmath.pow_pos)
+_loop_atan2, _loop_pow = _loop2(vmath.atan2), _loop2(vmath.pow_pos)
 
 
 def _apply(loop, *args):
@@ -98,6 +98,13 @@ def test_log_near_one_and_subnormals():
     assert np.max(np.abs(_apply(_loop_log, x) - np.log(x))) < 2e-19 + 1e-16 * 1e-3
     sub = 10.0 ** RNG.uniform(-320, -308, 10_000)
     assert _rel(_apply(_loop_log, sub), np.log(sub)) < 4e-16
+
+
+def test_atan2_all_quadrants():
+    y, x = RNG.standard_normal(100_000) * 10, RNG.standard_normal(100_000) * 10
+    assert np.max(np.abs(_apply(_loop_atan2, y, x) - np.arctan2(y, x))) < 1e-15
+    axes = np.array([0.0, 1.0, 0.0, -1.0]), np.array([1.0, 0.0, -1.0, 0.0])
+    np.testing.assert_array_equal(_apply(_loop_atan2, *axes), np.arctan2(*axes))
 
 
 def test_pow_pos():

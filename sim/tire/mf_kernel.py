@@ -421,11 +421,8 @@ RUN_PART = 1024
 #: Points per block of the copying path (per thread; 164 × 64 coefficients = 84 kB).
 BLOCK = 64
 
-_LOOP = dict(cache=True, fastmath=vm.FASTMATH, error_model="numpy",
-             pipeline_class=vm.NoAliasCompiler)  # fmt: skip
 
-
-@njit(**_LOOP)
+@njit(**vm.LOOP)
 def _points_of_one_tire(pt, c, j0, j1, Fz, kappa, alpha, gamma, Vx, P, is52, limits, o0, o1, o2,
                         o3, o4, o5, o6, o7, o8, o9, o10, o11, o12, o13, o14, o15,
                         flags):  # fmt: skip
@@ -441,7 +438,7 @@ def _points_of_one_tire(pt, c, j0, j1, Fz, kappa, alpha, gamma, Vx, P, is52, lim
         flags[j] = r[16]
 
 
-@njit(**_LOOP)
+@njit(**vm.LOOP)
 def _points_of_columns(cols, j0, j1, Fz, kappa, alpha, gamma, Vx, P, is52, limits, o0, o1, o2,
                        o3, o4, o5, o6, o7, o8, o9, o10, o11, o12, o13, o14, o15,
                        flags):  # fmt: skip

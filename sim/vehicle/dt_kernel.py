@@ -86,7 +86,7 @@ N_VEH = 20
 #: Rows of the per-wheel quantities the two halves of the right-hand side share (``kin``).
 K_COS, K_SIN, K_VL, K_DEN, K_RA, K_RK, K_FZ = range(7)
 N_KIN = 7
-#: Rows of a wheel's Jacobian entries ``jac[entry, wheel, lane]``: ∂ω̇/∂ω, ∂ω̇/∂κ', ∂κ̇'/∂ω,
+#: Rows of a wheel's Jacobian entries ``jac[wheel, entry, lane]``: ∂ω̇/∂ω, ∂ω̇/∂κ', ∂κ̇'/∂ω,
 #: ∂κ̇'/∂κ' (the tire–wheel block) and ∂α̇'/∂α'.
 J_WW, J_WK, J_KW, J_KK, J_AA = range(5)
 N_JAC = 5
@@ -98,16 +98,7 @@ TO_FX, TO_FY, TO_MY, TO_MZ, TO_KXK = range(5)
 #: the 4 of AVX2).
 LANE_PAD = 8
 
-_JIT = dict(cache=True, fastmath=vm.FASTMATH, error_model="numpy")
-_LOOP = dict(_JIT, pipeline_class=vm.NoAliasCompiler)  # loops over lanes, distinct arrays
-
-
-@njit(forceinline=True, **_JIT)
-def _atan2(y, x):
-    """atan2(y, x) [rad] from :func:`sim.vmath.atan` (no library call: the loops vectorise)."""
-    a = vm.atan(y / x)
-    turn = vm.PI if y >= 0.0 else -vm.PI
-    return a + turn if x < 0.0 else a
+_JIT, _LOOP = vm.KERNEL, vm.LOOP  # loops over lanes get distinct arrays (noalias)
 
 
 @njit(**_LOOP)
@@ -305,7 +296,7 @@ def _body_motion(n, X, F, aux, sums, DH, vref, abrake, veh):
         F[22, ln] = vref - vx if speed_ctrl else 0.0
         F[23, ln] = vm.sqrt(vx * vx + vy * vy)
         aux[0, ln], aux[1, ln], aux[2, ln], aux[3, ln], aux[4, ln] = vx, vy, r, ax, ay
-        aux[5, ln] = _atan2(vy, vx)
+        aux[5, ln] = vm.atan2(vy, vx)
         aux[6, ln], aux[7, ln], aux[8, ln] = phi, dphi, DH[ln]
         aux[9, ln], aux[10, ln], aux[11, ln] = X[15, ln], X[16, ln], X[17, ln]
         aux[12, ln], aux[13, ln] = X[23, ln], abrake
