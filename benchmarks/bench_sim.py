@@ -6,7 +6,8 @@ threads, so parallel threads do not flatter the figure):
 1. **ours**: 120 different tires (the MF 6.1 sample with ±10 % random scalings of cornering
    stiffness and friction, lateral and longitudinal) on the default car through the default
    maneuver set (ramp steer, single sine, step steer, frequency response, straight braking) with
-   :func:`sim.maneuvers.runner.run_maneuvers` plus OMC extraction: simulated vehicle-seconds per
+   :func:`sim.maneuvers.runner.run_maneuvers` (recording what the OMC read, ``signals="omc"``,
+   as :func:`sim.evaluation.evaluate` does) plus OMC extraction: simulated vehicle-seconds per
    CPU-second, per maneuver and in total (amplitude calibration and extraction included in the
    total);
 2. **peer**: the CommonRoad MB model (``commonroad-vehicle-models``, pure Python right-hand
@@ -57,16 +58,16 @@ def tire_batch(b: int, seed: int = 1):
 def simulated_seconds(run) -> float:
     """Vehicle-seconds integrated in a run (up to each individual's end or failure)."""
     dt = float(run.t[1] - run.t[0])
-    finite = np.isfinite(run.signals["vx"]).sum(axis=1)
+    finite = np.isfinite(next(iter(run.signals.values()))).sum(axis=1)
     return float(np.maximum(finite - 1, 0).sum() * dt)
 
 
 def ours(b: int) -> tuple[dict[str, tuple[float, float]], float, float, dict]:
     """Per maneuver (vehicle-s, CPU-s), total vehicle-s and total CPU-s (incl. calibration)."""
     tires = tire_batch(b)
-    run_maneuvers(tires.take([0, 1]), DEFAULT_VEHICLE, DEFAULT_MANEUVERS, signals="core")  # JIT
+    run_maneuvers(tires.take([0, 1]), DEFAULT_VEHICLE, DEFAULT_MANEUVERS, signals="omc")  # JIT
     c0 = time.process_time()
-    runs = run_maneuvers(tires, DEFAULT_VEHICLE, DEFAULT_MANEUVERS, signals="core")
+    runs = run_maneuvers(tires, DEFAULT_VEHICLE, DEFAULT_MANEUVERS, signals="omc")
     for run in runs.values():
         extract(run)
     total_cpu = time.process_time() - c0

@@ -64,6 +64,10 @@ def _schedule_note(cls) -> str:
     field = cls.model_fields.get("coarse_dt_s")
     if field is None or field.default is None:
         return ""
+    below = cls.model_fields.get("coarse_below_hz")
+    if below is not None:  # the frequency response: coarse in the slow part of the sweep
+        return (f" ({field.default * 1e3:g} ms before the sweep and while it is below "
+                f"{below.default:g} Hz)")  # fmt: skip
     settle = cls.model_fields["settle_s"].default
     return (f" ({field.default * 1e3:g} ms outside the transient, which ends {settle:g} s after"
             " the last steering change)")  # fmt: skip

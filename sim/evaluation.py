@@ -142,7 +142,7 @@ def evaluate(
     missing[~feasible, :] = "infeasible CVs"
     idx = np.flatnonzero(feasible)
     if idx.size:
-        runs = run_maneuvers(take(tires, idx), vehicle, specs, dt_scale=dt_scale, signals="core")
+        runs = run_maneuvers(take(tires, idx), vehicle, specs, dt_scale=dt_scale, signals="omc")
         failed = np.zeros(b, dtype=bool)
         for name, run in runs.items():  # loops over maneuvers; arrays over individuals
             cols = [j for j, n in enumerate(names) if get_omc(n).maneuver == name]

@@ -340,8 +340,14 @@ class SingleSine(ScheduledManeuver):
                              "delta_h_amplitude": a}, steps=steps)  # fmt: skip
 
 
-class FrequencyResponse(ManeuverSettings):
-    """ISO 7401 continuous sinusoidal input as a logarithmic sweep, 0.1–2 Hz."""
+class FrequencyResponse(ScheduledManeuver):
+    """ISO 7401 continuous sinusoidal input as a logarithmic sweep, 0.1–2 Hz.
+
+    Step schedule: ``coarse_dt_s`` in the straight running before the sweep and while its
+    frequency is at most ``coarse_below_hz``, ``dt_s`` from there to the end (the faster part
+    of the sweep, where the 1 Hz criteria and the yaw resonance are read, and the decay after
+    it). ADR 0022 gives the measurements behind the defaults.
+    """
 
     name: ClassVar[str] = "frequency_response"
     title: ClassVar[str] = "Frequency response (sine sweep)"
@@ -360,12 +366,32 @@ class FrequencyResponse(ManeuverSettings):
         None, ge=-MAX_DELTA_H_DEG, le=MAX_DELTA_H_DEG, description="Fixed SWA amplitude [deg]"
     )
     t_start_s: float = Field(1.0, ge=0.2, le=10, description="Straight running before [s]")
+    coarse_dt_s: float | None = Field(
+        0.0125, ge=5e-4, le=0.05,
+        description="Integration step before the sweep and while its frequency is at most "
+        "coarse_below_hz [s] (a whole multiple of dt_s is taken; null: dt_s throughout; "
+        "docs/vehicle-convergence.md)",
+    )  # fmt: skip
+    coarse_below_hz: float = Field(
+        0.4, gt=0, le=5, description="Sweep frequency up to which coarse_dt_s is taken [Hz]"
+    )
 
     def calibration(self) -> tuple[float, float] | None:
         return None if self.delta_h_deg is not None else (self.speed_kmh * KMH, self.ay_target)
 
     def duration_s(self) -> float:
         return self.t_start_s + self.sweep_s + 1.0
+
+    def sweep_time(self, f_hz: float) -> float:
+        """Time after the sweep's start [s] at which its frequency is ``f_hz`` (clipped to the
+        sweep): ``τ = T ln(f / f_0) / ln(f_1 / f_0)`` for the logarithmic sweep."""
+        k = math.log(self.f_end_hz / self.f_start_hz)
+        tau = self.sweep_s * math.log(f_hz / self.f_start_hz) / k
+        return min(max(tau, 0.0), self.sweep_s)
+
+    def fine_windows(self) -> list[tuple[float, float]]:
+        return [(self.t_start_s + self.sweep_time(self.coarse_below_hz),
+                 self.t_start_s + self.sweep_s + self.settle_s)]  # fmt: skip
 
     @model_validator(mode="after")
     def _sweep(self) -> FrequencyResponse:

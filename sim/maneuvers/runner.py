@@ -16,6 +16,7 @@ import numpy as np
 
 from sim.maneuvers.catalogue import ManeuverSettings, RampSteer, maneuver_settings
 from sim.maneuvers.run import ManeuverRun
+from sim.omc.catalogue import signals_needed
 from sim.vehicle.double_track import STATUS_OK, STATUS_SPIN, TireSet, simulate
 from sim.vehicle.dt_kernel import CORE_SIGNALS, SIGNAL_NAMES
 from sim.vehicle.parameters import VehicleParameters
@@ -139,18 +140,30 @@ def run_maneuvers(
     times ``dt_scale``.
 
     ``signals="core"`` records only the body-level signals (:data:`CORE_SIGNALS`:
-    enough for every OMC, a third of the memory); ``"all"`` also the per-wheel ones.
+    enough for every OMC, a third of the memory); ``"all"`` also the per-wheel ones;
+    ``"omc"`` in each maneuver only the signals its criteria read
+    (:func:`sim.omc.catalogue.signals_needed`: 3–8 of the 14 body signals), what an
+    evaluation needs -- less memory to write, resample and read per simulated second.
     """
-    if signals not in ("all", "core"):
-        raise ValueError(f"signals: expected 'all' or 'core', got {signals!r}")
-    record = SIGNAL_NAMES if signals == "all" else CORE_SIGNALS
+    if signals not in ("all", "core", "omc"):
+        raise ValueError(f"signals: expected 'all', 'core' or 'omc', got {signals!r}")
+    fixed = SIGNAL_NAMES if signals == "all" else CORE_SIGNALS
+
+    def record_of(m: ManeuverSettings) -> tuple[str, ...]:
+        if signals != "omc":
+            return fixed
+        needed = set(signals_needed(m.name))
+        if isinstance(m, RampSteer):
+            needed |= {"ay", "delta_h"}  # it may calibrate the others (steer_for_ay)
+        return tuple(n for n in CORE_SIGNALS if n in needed) or ("vx",)
+
     specs = resolve(maneuvers)
     runs: dict[str, ManeuverRun] = {}
     ramps: dict[float, ManeuverRun] = {}
     for m in specs:  # the requested ramp steers first: they calibrate the others
         if isinstance(m, RampSteer):
             runs[m.name] = ramps[round(m.speed_kmh, 6)] = _simulate(
-                tires, vehicle, m, dt_scale, record=record
+                tires, vehicle, m, dt_scale, record=record_of(m)
             )
     targets: dict[float, float] = {}
     for m in specs:
@@ -168,23 +181,23 @@ def run_maneuvers(
             continue
         cal = m.calibration()
         if cal is None:
-            runs[m.name] = _simulate(tires, vehicle, m, dt_scale, record=record)
+            runs[m.name] = _simulate(tires, vehicle, m, dt_scale, record=record_of(m))
             continue
         amp, why = steer_for_ay(ramps[round(cal[0] * 3.6, 6)], cal[1])
         ok = np.isfinite(amp)
-        run = _simulate(tires, vehicle, m, dt_scale, np.where(ok, amp, 0.0), record)
+        run = _simulate(tires, vehicle, m, dt_scale, np.where(ok, amp, 0.0), record_of(m))
         status = np.where(ok, run.status, STATUS_NOT_CALIBRATED)
         reasons = [
             r if o else f"not run: {w}" for r, o, w in zip(run.reasons, ok, why, strict=True)
         ]
-        signals = (
+        kept = (
             run.signals
             if ok.all()  # nothing to blank (a copy of every signal costs)
             else {k: np.where(ok[:, None], v, np.nan) for k, v in run.signals.items()}
         )
         meta = dict(run.meta)
         meta["delta_h_amplitude"] = amp
-        runs[m.name] = ManeuverRun(m.name, run.t, signals, status, reasons, vehicle,
+        runs[m.name] = ManeuverRun(m.name, run.t, kept, status, reasons, vehicle,
                                    run.settings, meta)  # fmt: skip
     return {m.name: runs[m.name] for m in specs}
 

@@ -83,6 +83,15 @@ def omc_names(maneuvers: str | Iterable[str] | None = None) -> list[str]:
     return [n for n, d in OMC_CATALOGUE.items() if d.maneuver in wanted]
 
 
+def signals_needed(maneuver: str) -> tuple[str, ...]:
+    """The signals the criteria of ``maneuver`` are computed from (its extractor's; empty for
+    a maneuver without criteria): what a run needs to record for them and nothing more."""
+    for m in _MODULES:
+        if maneuver == m.MANEUVER:
+            return tuple(m.EXTRACTOR.signals)
+    return ()
+
+
 def validate_omc_names(names: Iterable[str]) -> tuple[str, ...]:
     """Check a selection of criteria and return it as a tuple (order kept).
 

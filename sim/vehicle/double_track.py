@@ -70,7 +70,7 @@ from sim.vehicle.dt_kernel import (
 )
 from sim.vehicle.load_transfer import roll_axis_arm
 from sim.vehicle.parameters import VehicleParameters
-from sim.vehicle.resample import onto_grid
+from sim.vehicle.resample import onto_grid_all
 
 __all__ = [
     "LOAD_LAG",
@@ -257,7 +257,7 @@ def simulate(
         (:meth:`sim.maneuvers.catalogue.ManeuverSettings.schedule`). The inputs are then
         sampled at the schedule's step starts, middles and ends (``half_steps`` is
         implied), and the signals, computed at the step ends, are interpolated onto the
-        uniform output grid ``t = k dt`` by :func:`sim.vehicle.resample.onto_grid` (exact
+        uniform output grid ``t = k dt`` by :func:`sim.vehicle.resample.onto_grid_all` (exact
         where the steps are ``dt``). ``None``: uniform steps ``dt``.
 
     Returns
@@ -340,6 +340,7 @@ def simulate(
         nodes = np.concatenate([[0], np.cumsum(units)])  # step ends in units of dt
         t = np.arange(nodes[-1] + 1) * dt
         t_end = np.where(status == STATUS_STOPPED, nodes[end_step] * dt, np.nan)
-        sig = {name: onto_grid(nodes, signals[:, :, j]) for j, name in enumerate(names)}
+        on_grid = onto_grid_all(nodes, signals)
+        sig = {name: on_grid[j] for j, name in enumerate(names)}
     status = np.where(status == STATUS_STOPPED, STATUS_OK, status)
     return SimulationResult(t, sig, status, [STATUS_REASONS[int(s)] for s in status], t_end)

@@ -15,6 +15,7 @@ from sim.maneuvers.catalogue import (
 )
 from sim.maneuvers.runner import STATUS_NOT_CALIBRATED, resolve, run_maneuvers
 from sim.omc import extract, omc_names
+from sim.omc.catalogue import signals_needed
 from sim.tire.parameters import MFParameterBatch
 from sim.tire.tir_io import read_tir
 from sim.vehicle.dt_kernel import CORE_SIGNALS, SIGNAL_NAMES
@@ -206,3 +207,21 @@ def test_core_signals_are_the_body_signals_of_the_full_record(mf61):
         np.testing.assert_array_equal(core.signals[name], full.signals[name], err_msg=name)
     with pytest.raises(ValueError, match="signals"):
         run_maneuvers(mf61, DEFAULT_VEHICLE, spec, signals="some")
+
+
+def test_omc_signals_are_what_the_criteria_read_and_give_the_same_criteria(mf61):
+    """``signals="omc"`` (what an evaluation records) keeps, per maneuver, exactly the signals
+    its extractor reads -- equal to the full record's -- and the criteria are unchanged."""
+    spec = ["ramp_steer", "step_steer", "frequency_response", "straight_braking"]
+    core = run_maneuvers(mf61, DEFAULT_VEHICLE, spec, signals="core")
+    lean = run_maneuvers(mf61, DEFAULT_VEHICLE, spec, signals="omc")
+    for name, run in lean.items():
+        assert set(run.signals) == set(signals_needed(name)) | (
+            {"ay", "delta_h"} if name == "ramp_steer" else set()
+        )
+        assert len(run.signals) < len(CORE_SIGNALS)
+        for sig, v in run.signals.items():
+            np.testing.assert_array_equal(v, core[name].signals[sig], err_msg=f"{name}/{sig}")
+        a, b = extract(run), extract(core[name])
+        assert a.names == b.names
+        np.testing.assert_array_equal(a.values, b.values)
