@@ -75,12 +75,11 @@ def onto_grid_all(nodes: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Every signal of ``y`` ``(B, n, S)`` (samples at ``nodes``, the step ends in units of
     ``dt`` starting at 0) on the uniform grid: ``(S, B, nodes[-1] + 1)``."""
     y = np.ascontiguousarray(y, dtype=float)
+    if y.shape[1] == int(nodes[-1]) + 1:  # every step is dt: the samples are the grid
+        return np.ascontiguousarray(np.moveaxis(y, 2, 0))
     at, first, w = grid_weights(nodes)
     out = np.empty((y.shape[2], y.shape[0], at.size))
-    if y.shape[1] == at.size:  # every step is dt
-        out[...] = np.moveaxis(y, 2, 0)
-    else:
-        _fill(y, at, first, np.ascontiguousarray(w), out)
+    _fill(y, at, first, w, out)
     return out
 
 
