@@ -20,6 +20,8 @@ any measurement:
   factors (seed 2026), and a second such set (seed 2027) drawn after the first had been
   looked at once (the frequency response's ``coarse_below_hz`` went from 0.5 to 0.4 Hz on
   it: ADR 0022).
+* **corpus**: the real tires of issue 12's corpus (``corpus/split.json``, split fixed before
+  any tuning), its tuning part and its held-out part separately, each tire on the default car.
 
 Run: ``.venv/bin/python benchmarks/schedule_check.py [--maneuvers frequency_response ...]``.
 """
@@ -27,6 +29,7 @@ Run: ``.venv/bin/python benchmarks/schedule_check.py [--maneuvers frequency_resp
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from pathlib import Path
@@ -65,6 +68,12 @@ def held_out_sets(n_per_sample: int = 16, seed: int = 2026) -> list:
         scale = {k: rng.uniform(0.75, 1.25, n_per_sample) for k in ("LKY", "LMUY", "LKX", "LMUX")}
         out.append(base.replace(**{k: base[k] * v for k, v in scale.items()}))
     return out
+
+
+def corpus_sets(part: str) -> list:
+    """The tires of one part (``tuning`` or ``held-out``) of issue 12's corpus, one set each."""
+    split = json.loads((REPO / "corpus" / "split.json").read_text(encoding="utf-8"))
+    return [read_tir(REPO / t["file"]).to_batch() for t in split["tires"] if t["part"] == part]
 
 
 def omc(tires, settings, dt_scale: float = 1.0) -> tuple[tuple[str, ...], np.ndarray]:
@@ -110,6 +119,7 @@ def main() -> None:
     failed = []
     groups = [("fit", fit_sets())]
     groups += [(f"held-out {s}", held_out_sets(seed=s)) for s in args.held_out_seeds]
+    groups += [(f"corpus {p}", corpus_sets(p)) for p in ("tuning", "held-out")]
     for label, sets in groups:
         n_tires = sum(int(t.size) for t in sets)
         for name in args.maneuvers:
